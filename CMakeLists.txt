@@ -1,0 +1,68 @@
+# hsdpm: hard-sphere discrete particle model of dense gas-fluidized beds.
+cmake_minimum_required(VERSION 3.25)
+project(hsdpm VERSION 0.1.0 DESCRIPTION "Hard-sphere discrete particle model framework" LANGUAGES C CXX)
+
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HSDPM_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(HSDPM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(HSDPM_WERROR "Treat warnings as errors" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(HSDPM_WERROR)
+  add_compile_options(-Werror)
+endif()
+
+# The build tree mirrors the install tree so that `hsdpm` finds its plugins the same way in both:
+# <bin>/hsdpm looks in <bin>/${HSDPM_PLUGIN_DIR_FROM_BIN}.
+set(HSDPM_PLUGIN_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/hsdpm/plugins")
+file(RELATIVE_PATH HSDPM_PLUGIN_DIR_FROM_BIN "${CMAKE_INSTALL_FULL_BINDIR}"
+     "${CMAKE_INSTALL_FULL_LIBDIR}/hsdpm/plugins")
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+set(HSDPM_PLUGIN_BUILD_DIR "${CMAKE_BINARY_DIR}/${HSDPM_PLUGIN_INSTALL_DIR}")
+# Broken plugins for the loader tests live outside the search path and are never installed.
+set(HSDPM_FIXTURE_PLUGIN_DIR "${CMAKE_BINARY_DIR}/fixture-plugins")
+
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+
+include(cmake/HsdpmPlugin.cmake)
+
+add_subdirectory(core)
+add_subdirectory(plugins)
+
+if(HSDPM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest 1.11 REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(HSDPM_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()
+
+# The CMake package: find_package(hsdpm) gives hsdpm::abi, hsdpm::sdk, hsdpm::core and
+# hsdpm_add_plugin().
+install(EXPORT hsdpmTargets NAMESPACE hsdpm:: DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/hsdpm")
+configure_package_config_file(cmake/hsdpmConfig.cmake.in "${CMAKE_BINARY_DIR}/hsdpmConfig.cmake"
+                              INSTALL_DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/hsdpm"
+                              PATH_VARS HSDPM_PLUGIN_INSTALL_DIR)
+write_basic_package_version_file("${CMAKE_BINARY_DIR}/hsdpmConfigVersion.cmake"
+                                 COMPATIBILITY SameMajorVersion)
+install(FILES "${CMAKE_BINARY_DIR}/hsdpmConfig.cmake" "${CMAKE_BINARY_DIR}/hsdpmConfigVersion.cmake"
+              cmake/HsdpmPlugin.cmake
+        DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/hsdpm")

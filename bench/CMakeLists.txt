@@ -1,0 +1,7 @@
+# Benchmarks (Google Benchmark). They print figures and never fail CI on time; results and the
+# machine they were measured on are recorded in docs/performance.md.
+add_executable(bench_plugin_calls plugin_calls_bench.cpp)
+target_link_libraries(bench_plugin_calls PRIVATE hsdpm_core benchmark::benchmark)
+target_compile_definitions(bench_plugin_calls PRIVATE HSDPM_BENCH_PLUGIN_DIR="${HSDPM_PLUGIN_BUILD_DIR}")
+get_property(hsdpm_all_plugins GLOBAL PROPERTY HSDPM_PLUGIN_TARGETS)
+add_dependencies(bench_plugin_calls ${hsdpm_all_plugins})

@@ -1,0 +1,48 @@
+# The plugin ABI (C headers), the plugin SDK (header-only C++), the core library and the command.
+configure_file(include/hsdpm/version.h.in "${CMAKE_CURRENT_BINARY_DIR}/include/hsdpm/version.h" @ONLY)
+
+add_library(hsdpm_abi INTERFACE)
+add_library(hsdpm::abi ALIAS hsdpm_abi)
+set_target_properties(hsdpm_abi PROPERTIES EXPORT_NAME abi)
+target_include_directories(hsdpm_abi INTERFACE
+  "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
+  "$<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>"
+  "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
+
+add_library(hsdpm_sdk INTERFACE)
+add_library(hsdpm::sdk ALIAS hsdpm_sdk)
+set_target_properties(hsdpm_sdk PROPERTIES EXPORT_NAME sdk)
+target_link_libraries(hsdpm_sdk INTERFACE hsdpm_abi nlohmann_json::nlohmann_json)
+target_compile_features(hsdpm_sdk INTERFACE cxx_std_17)
+
+add_library(hsdpm_core STATIC
+  src/plugin/library.cpp
+  src/plugin/registry.cpp
+  src/plugin/models.cpp
+  src/config/schema.cpp
+  src/config/case_schema.cpp
+  src/config/case.cpp
+  src/config/overrides.cpp
+  src/config/suggest.cpp
+  src/config/docs.cpp
+)
+add_library(hsdpm::core ALIAS hsdpm_core)
+set_target_properties(hsdpm_core PROPERTIES EXPORT_NAME core OUTPUT_NAME hsdpm)
+target_include_directories(hsdpm_core PUBLIC
+  "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
+  "$<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>"
+  "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
+target_link_libraries(hsdpm_core PUBLIC hsdpm_abi nlohmann_json::nlohmann_json PRIVATE ${CMAKE_DL_LIBS})
+target_compile_definitions(hsdpm_core PRIVATE
+  HSDPM_PLUGIN_DIR_FROM_BIN="${HSDPM_PLUGIN_DIR_FROM_BIN}")
+
+add_executable(hsdpm app/main.cpp)
+target_link_libraries(hsdpm PRIVATE hsdpm_core CLI11::CLI11)
+
+install(TARGETS hsdpm_abi hsdpm_sdk hsdpm_core EXPORT hsdpmTargets
+        ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS hsdpm RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
+install(DIRECTORY include/hsdpm DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}" FILES_MATCHING
+        PATTERN "*.h" PATTERN "*.hpp")
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/hsdpm/version.h"
+        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/hsdpm")

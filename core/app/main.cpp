@@ -1,0 +1,320 @@
+// The hsdpm command: validate and run case files, list and describe plugins.
+// Exit codes (contract, ARCHITECTURE.md): 0 success, 2 bad input, 1 a failure while running.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "hsdpm/abi/hsdpm_abi.h"
+#include "hsdpm/config/case.hpp"
+#include "hsdpm/config/suggest.hpp"
+#include "hsdpm/error.hpp"
+#include "hsdpm/plugin/registry.hpp"
+#include "hsdpm/version.h"
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitRunFailure = 1;
+constexpr int kExitBadInput = 2;
+
+const char* threads_name(uint32_t threads) {
+  switch (threads) {
+    case HSDPM_THREADS_SERIAL: return "serial";
+    case HSDPM_THREADS_INSTANCES: return "instances";
+    case HSDPM_THREADS_SHARED: return "shared";
+    default: return "unknown";
+  }
+}
+
+std::string value_text(const json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  return v.dump();
+}
+
+// "[0, 1]", "> 0", ">= 0" from the schema's bounds.
+std::string range_text(const json& p) {
+  const bool lo = p.contains("minimum") || p.contains("exclusiveMinimum");
+  const bool hi = p.contains("maximum") || p.contains("exclusiveMaximum");
+  const std::string lo_v = p.contains("minimum") ? value_text(p["minimum"])
+                           : lo ? value_text(p["exclusiveMinimum"]) : "";
+  const std::string hi_v = p.contains("maximum") ? value_text(p["maximum"])
+                           : hi ? value_text(p["exclusiveMaximum"]) : "";
+  if (lo && hi)
+    return std::string(p.contains("minimum") ? "[" : "(") + lo_v + ", " + hi_v +
+           (p.contains("maximum") ? "]" : ")");
+  if (lo) return std::string(p.contains("minimum") ? ">= " : "> ") + lo_v;
+  if (hi) return std::string(p.contains("maximum") ? "<= " : "< ") + hi_v;
+  if (p.contains("enum")) {
+    std::string out;
+    for (const auto& e : p["enum"]) out += (out.empty() ? "" : " | ") + value_text(e);
+    return out;
+  }
+  return "";
+}
+
+void print_parameter_table(const json& schema, std::ostream& out) {
+  const json properties = schema.value("properties", json::object());
+  if (properties.empty()) {
+    out << "  (no parameters)\n";
+    return;
+  }
+  const json required = schema.value("required", json::array());
+  for (const auto& [key, p] : properties.items()) {
+    const bool is_required = std::find(required.begin(), required.end(), key) != required.end();
+    out << "  " << key << "\n";
+    out << "      type: " << value_text(p.value("type", json("any")));
+    if (p.contains("x-units")) out << "   units: " << value_text(p["x-units"]);
+    if (p.contains("default")) out << "   default: " << value_text(p["default"]);
+    else if (is_required) out << "   required";
+    const std::string range = range_text(p);
+    if (!range.empty()) out << "   range: " << range;
+    out << "\n";
+    if (p.contains("description")) out << "      " << value_text(p["description"]) << "\n";
+    if (p.contains("x-reference")) out << "      reference: " << value_text(p["x-reference"]) << "\n";
+  }
+}
+
+json model_json(const hsdpm::plugin::ModelEntry& e) {
+  const auto& lib = e.library->descriptor();
+  json schema = json::parse(e.model->params_schema);
+  return {{"kind", hsdpm::plugin::kind_name(e.model->kind)},
+          {"name", e.model->name},
+          {"summary", e.model->summary != nullptr ? e.model->summary : ""},
+          {"reference", e.model->reference != nullptr ? e.model->reference : ""},
+          {"threads", threads_name(e.model->threads)},
+          {"library", lib.library != nullptr ? lib.library : ""},
+          {"version", lib.version != nullptr ? lib.version : ""},
+          {"built_against", lib.built_against != nullptr ? lib.built_against : ""},
+          {"file", e.library->path().string()},
+          {"params_schema", schema}};
+}
+
+int cmd_plugins(bool as_json) {
+  hsdpm::plugin::Registry registry;
+  if (as_json) {
+    json out = {{"search_path", json::array()}, {"models", json::array()},
+                {"refused", json::array()}, {"shadowed", json::array()}};
+    for (const auto& d : registry.search_dirs()) out["search_path"].push_back(d.string());
+    for (const auto& e : registry.models()) out["models"].push_back(model_json(e));
+    for (const auto& r : registry.refusals())
+      out["refused"].push_back({{"file", r.path.string()}, {"reason", r.reason}});
+    for (const auto& s : registry.shadowed())
+      out["shadowed"].push_back({{"kind", hsdpm::plugin::kind_name(s.entry.model->kind)},
+                                 {"name", s.entry.model->name},
+                                 {"file", s.entry.library->path().string()},
+                                 {"used_instead", s.by.string()}});
+    std::cout << out.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::cout << "Plugin search path (first hit wins):\n";
+  for (const auto& d : registry.search_dirs()) std::cout << "  " << d.string() << "\n";
+  for (hsdpm_kind kind : {HSDPM_KIND_DRAG, HSDPM_KIND_COLLISION, HSDPM_KIND_SIZE_DISTRIBUTION,
+                          HSDPM_KIND_GAS_SOLVER}) {
+    std::cout << "\n" << hsdpm::plugin::kind_name(kind) << ":\n";
+    bool any = false;
+    for (const auto& e : registry.models()) {
+      if (e.model->kind != kind) continue;
+      any = true;
+      const auto& lib = e.library->descriptor();
+      std::cout << "  " << std::left << std::setw(18) << e.model->name << " "
+                << (e.model->summary != nullptr ? e.model->summary : "") << "\n"
+                << "  " << std::setw(18) << "" << " [" << (lib.library ? lib.library : "") << " "
+                << (lib.version ? lib.version : "") << ", " << e.library->path().filename().string()
+                << "]\n";
+    }
+    if (!any) std::cout << "  (none)\n";
+  }
+  if (!registry.shadowed().empty()) {
+    std::cout << "\nShadowed (a model of the same kind and name earlier in the search path wins):\n";
+    for (const auto& s : registry.shadowed())
+      std::cout << "  " << hsdpm::plugin::kind_name(s.entry.model->kind) << " '" << s.entry.model->name
+                << "' in [" << s.entry.library->path().string() << "], used instead: [" << s.by.string()
+                << "]\n";
+  }
+  if (!registry.refusals().empty()) {
+    std::cout << "\nRefused:\n";
+    for (const auto& r : registry.refusals()) std::cout << "  " << r.reason << "\n";
+  }
+  return kExitOk;
+}
+
+int cmd_describe(const std::string& what) {
+  hsdpm::plugin::Registry registry;
+  // NAME or KIND.NAME
+  std::vector<const hsdpm::plugin::ModelEntry*> matches;
+  std::vector<std::string> all;
+  for (const auto& e : registry.models()) {
+    const std::string qualified = std::string(hsdpm::plugin::kind_name(e.model->kind)) + "." + e.model->name;
+    all.push_back(qualified);
+    if (what == e.model->name || what == qualified) matches.push_back(&e);
+  }
+  if (matches.empty()) {
+    std::string message = "hsdpm plugins describe: no plugin named '" + what + "'";
+    std::vector<std::string> names;
+    for (const auto& e : registry.models()) names.emplace_back(e.model->name);
+    const std::string near = hsdpm::config::closest(what, names);
+    if (!near.empty()) message += " (did you mean '" + near + "'?)";
+    std::cerr << message << "\navailable:";
+    for (const auto& q : all) std::cerr << " " << q;
+    std::cerr << "\n";
+    return kExitBadInput;
+  }
+  if (matches.size() > 1) {
+    std::cerr << "hsdpm plugins describe: '" << what << "' is ambiguous; use one of:";
+    for (const auto* m : matches)
+      std::cerr << " " << hsdpm::plugin::kind_name(m->model->kind) << "." << m->model->name;
+    std::cerr << "\n";
+    return kExitBadInput;
+  }
+  const json info = model_json(*matches.front());
+  std::cout << info["kind"].get<std::string>() << " plugin '" << info["name"].get<std::string>() << "'\n"
+            << "  " << info["summary"].get<std::string>() << "\n"
+            << "  reference: " << info["reference"].get<std::string>() << "\n"
+            << "  library:   " << info["library"].get<std::string>() << " "
+            << info["version"].get<std::string>() << " (built against hsdpm "
+            << info["built_against"].get<std::string>() << ")\n"
+            << "  file:      " << info["file"].get<std::string>() << "\n"
+            << "  threads:   " << info["threads"].get<std::string>() << "\n\n"
+            << "Parameters (\"params\" of the slot):\n";
+  print_parameter_table(info["params_schema"], std::cout);
+  return kExitOk;
+}
+
+int cmd_validate(const std::string& file, const std::vector<std::string>& overrides) {
+  hsdpm::plugin::Registry registry;
+  const auto loaded = hsdpm::config::load_case(file, overrides, registry);
+  std::cout << file << ": valid";
+  if (loaded.resolved.contains("name")) std::cout << " (case '" << value_text(loaded.resolved["name"]) << "')";
+  std::cout << "\n";
+  return kExitOk;
+}
+
+// Writes a file so that a crash never leaves a half-written one: temporary file, then rename.
+void write_atomically(const fs::path& path, const std::string& content) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw hsdpm::RunError("cannot write " + tmp.string());
+    out << content;
+    out.flush();
+    if (!out) throw hsdpm::RunError("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, path);
+}
+
+struct RunOptions {
+  std::string file;
+  std::string out;
+  std::vector<std::string> overrides;
+  double end_time = -1.0;
+  bool resume = false;
+  bool overwrite = false;
+};
+
+int cmd_run(const RunOptions& opt) {
+  hsdpm::plugin::Registry registry;
+  std::vector<std::string> overrides = opt.overrides;
+  if (opt.end_time >= 0.0) {
+    std::ostringstream set;
+    set.precision(17);
+    set << "time.end=" << opt.end_time;
+    overrides.push_back(set.str());
+  }
+  const auto loaded = hsdpm::config::load_case(opt.file, overrides, registry);
+  const std::string name = loaded.resolved.contains("name") ? value_text(loaded.resolved["name"])
+                                                            : fs::path(opt.file).stem().string();
+  const fs::path out_dir = opt.out.empty() ? fs::path("runs") / name : fs::path(opt.out);
+  if (fs::exists(out_dir / "case.resolved.json") && !opt.overwrite && !opt.resume)
+    throw hsdpm::InputError("--out: " + out_dir.string() +
+                            " already holds a run; pass --overwrite to replace it or --resume to continue it");
+  fs::create_directories(out_dir);
+  write_atomically(out_dir / "case.resolved.json", loaded.resolved.dump(2) + "\n");
+  std::cout << "hsdpm run: case '" << name << "' is valid; wrote " << (out_dir / "case.resolved.json").string()
+            << "\n"
+            << "hsdpm run: this build has no particle or gas solver yet, so nothing was simulated and no\n"
+            << "           time series were written (the collision engine, gas phase and coupling land next)\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"hsdpm: hard-sphere discrete particle model of dense gas-fluidized beds"};
+  app.set_version_flag("--version", std::string("hsdpm ") + HSDPM_VERSION_STRING + " (plugin ABI " +
+                                        std::to_string(HSDPM_ABI_MAJOR) + "." +
+                                        std::to_string(HSDPM_ABI_MINOR) + ")");
+  app.require_subcommand(1);
+
+  RunOptions run_opt;
+  auto* run = app.add_subcommand("run", "Run a case file");
+  run->add_option("CASE", run_opt.file, "case file (JSON)")->required();
+  run->add_option("--out", run_opt.out, "run directory (default runs/<case name>)");
+  run->add_option("--set", run_opt.overrides, "override a case key: key.path=VALUE (JSON syntax)");
+  run->add_option("--end-time", run_opt.end_time, "override time.end [s]");
+  run->add_flag("--resume", run_opt.resume, "continue the run in --out from its checkpoint");
+  run->add_flag("--overwrite", run_opt.overwrite, "replace an existing run in --out");
+
+  std::string validate_file;
+  std::vector<std::string> validate_overrides;
+  auto* validate = app.add_subcommand("validate", "Check a case file without running it");
+  validate->add_option("CASE", validate_file, "case file (JSON)")->required();
+  validate->add_option("--set", validate_overrides, "override a case key: key.path=VALUE");
+
+  bool plugins_json = false;
+  auto* plugins = app.add_subcommand("plugins", "List the plugins found, or describe one");
+  plugins->add_flag("--json", plugins_json, "machine-readable listing");
+  std::string describe_name;
+  auto* describe = plugins->add_subcommand("describe", "Parameters, units, defaults and reference of a plugin");
+  describe->add_option("NAME", describe_name, "model name, or kind.name")->required();
+
+  auto* docs = app.add_subcommand("docs", "Print generated documentation (maintainers)");
+  auto* docs_config = docs->add_subcommand("config", "docs/config.md, generated from the case schema");
+  docs->require_subcommand(1);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+
+  try {
+    if (*run) return cmd_run(run_opt);
+    if (*validate) return cmd_validate(validate_file, validate_overrides);
+    if (*describe) return cmd_describe(describe_name);
+    if (*plugins) return cmd_plugins(plugins_json);
+    if (*docs_config) {
+      std::cout << hsdpm::config::config_reference_markdown();
+      return kExitOk;
+    }
+  } catch (const hsdpm::InputError& e) {
+    std::cerr << "hsdpm: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const hsdpm::RunError& e) {
+    std::cerr << "hsdpm: run failed: " << e.what() << "\n";
+    return kExitRunFailure;
+  } catch (const std::exception& e) {
+    std::cerr << "hsdpm: run failed: " << e.what() << "\n";
+    return kExitRunFailure;
+  }
+  return kExitOk;
+}

@@ -1,0 +1,58 @@
+// hsdpm/config/case.hpp - case files: parse, override, validate, fill defaults, resolve closures.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hsdpm/config/schema.hpp"
+#include "hsdpm/plugin/registry.hpp"
+
+namespace hsdpm::config {
+
+using json = nlohmann::json;
+
+// The JSON Schema of a case file (the contract of ARCHITECTURE.md); one declaration per key, with
+// unit, default, range and description. docs/config.md is generated from it.
+const json& case_schema();
+// The same schema with its keys in declaration order (docs/config.md lists them in this order).
+const nlohmann::ordered_json& case_schema_in_order();
+
+// Applies one --set override "a.b.c=VALUE" (VALUE in JSON syntax; a bare word that is not JSON is
+// taken as a string). Intermediate objects are created. Throws InputError.
+void apply_override(json& document, const std::string& assignment);
+
+struct LoadedCase {
+  json resolved;                    // the validated case with every default filled
+  std::filesystem::path file;       // the case file
+  std::filesystem::path base_dir;   // relative paths in the case are relative to this
+};
+
+// Reads the case file, applies the overrides in order, validates it against case_schema(), puts
+// its plugin_paths first in the registry's search order and resolves every closure slot: the
+// plugin must exist and its params validate against the plugin's schema (defaults filled).
+// Throws InputError.
+LoadedCase load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides,
+                     plugin::Registry& registry);
+
+// The same for a case already in memory (tests, studies); base_dir resolves relative paths.
+LoadedCase resolve_case(json document, const std::filesystem::path& base_dir,
+                        plugin::Registry& registry);
+
+// resolve_case with a caller-supplied closure resolver instead of a registry (tests, tools);
+// plugin_paths are validated and made absolute but not searched, and provenance lists no plugins.
+LoadedCase resolve_case(json document, const std::filesystem::path& base_dir,
+                        const ClosureResolver& resolver);
+
+// The checks across keys that a schema cannot express (regions, jets and probes inside the domain,
+// time tables strictly increasing, a drag law when there is gas, ...) and the defaults that depend
+// on other keys (placement region: the whole domain). Runs on a document validated against
+// case_schema(); resolve_case calls it. Throws InputError naming the key.
+void check_case(json& document, const std::filesystem::path& base_dir);
+
+// docs/config.md as generated from case_schema().
+std::string config_reference_markdown();
+
+}  // namespace hsdpm::config

@@ -1,0 +1,91 @@
+// hsdpm/plugin/models.hpp - typed RAII wrappers around plugin instances, one per kind.
+//
+// A wrapper owns one instance (destroyed with its model's destroy()), keeps the library loaded,
+// checks the ops table once at construction and turns statuses into exceptions: a refused create
+// is an InputError (bad parameters), a failed evaluation a RunError. The core calls closures only
+// through these classes.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hsdpm/abi/hsdpm_collision.h"
+#include "hsdpm/abi/hsdpm_drag.h"
+#include "hsdpm/abi/hsdpm_gas_solver.h"
+#include "hsdpm/abi/hsdpm_size_distribution.h"
+#include "hsdpm/plugin/registry.hpp"
+
+namespace hsdpm::plugin {
+
+class Instance {
+ public:
+  // Creates an instance from normalised parameters; throws InputError with the plugin's message.
+  Instance(ModelEntry entry, const nlohmann::json& params);
+  ~Instance();
+  Instance(const Instance&) = delete;
+  Instance& operator=(const Instance&) = delete;
+  Instance(Instance&& other) noexcept;
+  Instance& operator=(Instance&&) = delete;
+
+  const hsdpm_model& model() const { return *entry_.model; }
+  const std::string& label() const { return label_; }  // "drag 'gidaspow' from [path]"
+  hsdpm_instance* get() const { return instance_; }
+
+ private:
+  ModelEntry entry_;
+  hsdpm_instance* instance_ = nullptr;
+  std::string label_;
+};
+
+// An error buffer owned by the caller, as the ABI asks.
+struct ErrorBuffer {
+  char text[1024] = {0};
+  hsdpm_error err{text, sizeof(text), 0};
+  std::string message() const { return std::string(text); }
+};
+
+class DragLaw {
+ public:
+  DragLaw(ModelEntry entry, const nlohmann::json& params);
+  uint32_t needs() const { return ops_->needs; }
+  const Instance& instance() const { return instance_; }
+  // Evaluates one batch; returns the status (>= 0) and throws RunError on a failure.
+  hsdpm_status evaluate(const hsdpm_drag_batch& in, hsdpm_drag_result& out) const;
+
+ private:
+  Instance instance_;
+  const hsdpm_drag_ops* ops_;
+};
+
+class CollisionModel {
+ public:
+  CollisionModel(ModelEntry entry, const nlohmann::json& params);
+  const Instance& instance() const { return instance_; }
+  void resolve(const hsdpm_collision_input& in, hsdpm_collision_output& out) const;
+
+ private:
+  Instance instance_;
+  const hsdpm_collision_ops* ops_;
+};
+
+class SizeDistribution {
+ public:
+  SizeDistribution(ModelEntry entry, const nlohmann::json& params);
+  const Instance& instance() const { return instance_; }
+  std::vector<double> sample(uint64_t seed, uint64_t stream, uint64_t first_index, size_t n) const;
+  std::vector<double> moments(uint32_t k_max) const;
+  std::pair<double, double> support() const;
+  bool has_density() const { return ops_->pdf != nullptr && ops_->cdf != nullptr; }
+  std::vector<double> pdf(const std::vector<double>& d) const;
+  std::vector<double> cdf(const std::vector<double>& d) const;
+
+ private:
+  std::vector<double> density(bool cumulative, const std::vector<double>& d) const;
+  Instance instance_;
+  const hsdpm_size_distribution_ops* ops_;
+};
+
+}  // namespace hsdpm::plugin

@@ -1,0 +1,337 @@
+// case_schema.cpp - the schema of a case file: every key of the ARCHITECTURE.md case contract,
+// declared once with type, unit, default, range and description.
+//
+// The validator (schema.cpp), the cross-key checks (case.cpp) and the reference docs/config.md
+// (docs.cpp) all read this one declaration. Closure slots are written here as {"x-closure": KIND,
+// "description": ...} only; expand_closures() gives each the common slot shape
+// {"plugin": string, "params": object (default {})}, so the shape is declared once too.
+#include <string>
+
+#include "hsdpm/config/case.hpp"
+#include "hsdpm/config/schema.hpp"
+
+namespace hsdpm::config {
+
+namespace {
+
+// Units are written as in the SI brochure with ^ for powers; "1" marks a dimensionless number.
+const char* const kCaseSchema = R"json(
+{
+  "type": "object",
+  "additionalProperties": false,
+  "description": "One simulation of a 2D gas-fluidized bed (or a granular-only run). SI units everywhere; relative paths are relative to the case file's folder.",
+  "required": ["domain", "time", "particles", "collisions"],
+  "properties": {
+    "name": {
+      "type": "string",
+      "description": "Name of the case (run directory, study summary). Default: the case file's name without its extension (\"case\" for a case built in memory)."
+    },
+    "domain": {
+      "type": "object",
+      "additionalProperties": false,
+      "description": "The rectangular bed: x across, y up, the origin at the bottom-left corner.",
+      "required": ["width", "height"],
+      "properties": {
+        "width": {"type": "number", "exclusiveMinimum": 0, "x-units": "m", "description": "Width of the bed (x)."},
+        "height": {"type": "number", "exclusiveMinimum": 0, "x-units": "m", "description": "Height of the bed (y)."},
+        "depth": {
+          "type": ["number", "null"], "exclusiveMinimum": 0, "default": null, "x-units": "m",
+          "description": "Depth D of the 2D bed, used for the cell volumes dx dy D (PHYSICS.md section 0.2); null: the largest particle diameter."
+        },
+        "periodic": {
+          "type": "array", "items": {"type": "boolean"}, "minItems": 2, "maxItems": 2, "default": [false, false],
+          "description": "[x, y]: whether the bed is periodic in that direction (no walls there)."
+        }
+      }
+    },
+    "gravity": {
+      "type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2, "default": [0, -9.81],
+      "x-units": "m/s^2", "description": "Gravitational acceleration [gx, gy]."
+    },
+    "time": {
+      "type": "object",
+      "additionalProperties": false,
+      "description": "The time step and the simulated time.",
+      "required": ["end"],
+      "properties": {
+        "step": {"type": "number", "exclusiveMinimum": 0, "default": 0.0001, "x-units": "s", "description": "Time step dt of the gas phase and of the particle forces (constant)."},
+        "end": {"type": "number", "minimum": 0, "x-units": "s", "description": "Simulated time at which the run ends (after any settling stage, which restarts time at 0); `hsdpm run --end-time` overrides it."}
+      }
+    },
+    "particles": {
+      "type": "object",
+      "additionalProperties": false,
+      "description": "The particles: spheres whose centres move in the plane.",
+      "required": ["count", "density", "size_distribution"],
+      "properties": {
+        "count": {"type": "integer", "minimum": 0, "description": "Number of particles (with placement method \"file\": must equal the rows of the file)."},
+        "density": {"type": "number", "exclusiveMinimum": 0, "x-units": "kg/m^3", "description": "Particle material density rho_p."},
+        "seed": {"type": "integer", "minimum": 0, "default": 1, "description": "Seed of every random choice of the case (diameters, placement, initial velocities): the same seed gives the same run."},
+        "size_distribution": {"x-closure": "size_distribution", "description": "The particle size distribution the diameters are sampled from, e.g. {\"plugin\": \"uniform\", \"params\": {\"diameter\": 0.004}}."},
+        "placement": {
+          "type": "object",
+          "additionalProperties": false,
+          "default": {"method": "random"},
+          "description": "Initial positions of the particles.",
+          "properties": {
+            "method": {
+              "type": "string", "enum": ["random", "lattice", "file"], "default": "random",
+              "description": "\"random\": non-overlapping random loose packing in the region; \"lattice\": regular rows filling the region from its bottom-left corner; \"file\": positions read from a CSV file."
+            },
+            "region": {
+              "type": "array", "minItems": 2, "maxItems": 2, "x-units": "m",
+              "items": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2},
+              "description": "Rectangle [[x0, y0], [x1, y1]] (bottom-left, top-right) inside the domain that holds the particle centres (methods random and lattice). Default: the whole domain (filled in by hsdpm)."
+            },
+            "spacing": {
+              "type": ["number", "null"], "exclusiveMinimum": 0, "x-units": "m",
+              "description": "Distance between neighbouring lattice sites (method lattice); null or absent: 1.01 times the largest particle diameter."
+            },
+            "arrangement": {
+              "type": "string", "enum": ["square", "hexagonal"],
+              "description": "Lattice arrangement (method lattice; default \"square\"): square rows, or rows shifted by half a spacing and 0.866 spacing apart."
+            },
+            "path": {
+              "type": "string",
+              "description": "CSV file (method file; relative to the case file) with a header row and one particle per row: columns x, y [m], optionally d [m], vx, vy [m/s]. hsdpm stores it as an absolute path."
+            }
+          }
+        },
+        "initial_velocity": {
+          "type": "object",
+          "additionalProperties": false,
+          "default": {},
+          "description": "Initial particle velocities: Gaussian per component with zero net momentum.",
+          "properties": {
+            "std": {"type": "number", "minimum": 0, "default": 0, "x-units": "m/s", "description": "Standard deviation of each velocity component (0: at rest)."}
+          }
+        }
+      }
+    },
+    "collisions": {
+      "type": "object",
+      "additionalProperties": false,
+      "description": "Collision models (hard-sphere binary collisions; a wall is a body of infinite mass).",
+      "required": ["particle_particle", "particle_wall"],
+      "properties": {
+        "particle_particle": {"x-closure": "collision", "description": "Collision model between two particles, e.g. {\"plugin\": \"wang_mason\", \"params\": {\"restitution\": 0.9, \"friction\": 0.3}}."},
+        "particle_wall": {"x-closure": "collision", "description": "Collision model between a particle and a wall."}
+      }
+    },
+    "gas": {
+      "type": ["object", "null"],
+      "additionalProperties": false,
+      "default": null,
+      "description": "The gas phase on a staggered grid over the domain; null: a granular-only run (no gas, no drag).",
+      "required": ["solver", "cells"],
+      "properties": {
+        "solver": {"x-closure": "gas_solver", "description": "The gas-phase solver."},
+        "cells": {
+          "type": "array", "items": {"type": "integer", "minimum": 1}, "minItems": 2, "maxItems": 2,
+          "description": "Number of gas cells [nx, ny]."
+        },
+        "viscosity": {"type": "number", "exclusiveMinimum": 0, "default": 1.8e-05, "x-units": "Pa s", "description": "Dynamic viscosity mu_g of the gas."},
+        "temperature": {"type": "number", "exclusiveMinimum": 0, "default": 293.15, "x-units": "K", "description": "Gas temperature (isothermal; with molar_mass gives the density by the ideal gas law)."},
+        "molar_mass": {"type": "number", "exclusiveMinimum": 0, "default": 0.028965, "x-units": "kg/mol", "description": "Molar mass of the gas (air: 0.028965)."},
+        "outlet_pressure": {"type": "number", "exclusiveMinimum": 0, "default": 101325, "x-units": "Pa", "description": "Absolute pressure at the top outlet; pressure probes report the gauge pressure relative to it."},
+        "walls": {"type": "string", "enum": ["no_slip", "free_slip"], "default": "no_slip", "description": "Gas boundary condition at the side walls."},
+        "inlet": {
+          "type": "object",
+          "additionalProperties": false,
+          "default": {},
+          "description": "Gas inflow through the bottom plate.",
+          "properties": {
+            "velocity": {
+              "default": 0, "x-units": "m/s",
+              "description": "Background superficial gas velocity through the bottom: a number, or a table [[t, u], ...] interpolated linearly in time (times in s, strictly increasing; the first and last values hold before and after).",
+              "anyOf": [
+                {"type": "number", "description": "a constant velocity"},
+                {"type": "array", "minItems": 1, "description": "a table [[t, u], ...]",
+                 "items": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}}
+              ]
+            },
+            "jets": {
+              "type": "array",
+              "default": [],
+              "description": "Nozzles in the bottom plate; over its x range a jet's velocity replaces the background velocity.",
+              "items": {
+                "type": "object",
+                "additionalProperties": false,
+                "description": "One nozzle.",
+                "required": ["x", "velocity"],
+                "properties": {
+                  "x": {
+                    "type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2, "x-units": "m",
+                    "description": "The nozzle's extent [x0, x1] along the bottom, inside [0, domain.width]."
+                  },
+                  "velocity": {
+                    "x-units": "m/s",
+                    "description": "Superficial gas velocity through the nozzle: a number or a table [[t, u], ...] as for gas.inlet.velocity.",
+                    "anyOf": [
+                      {"type": "number", "description": "a constant velocity"},
+                      {"type": "array", "minItems": 1, "description": "a table [[t, u], ...]",
+                       "items": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}}
+                    ]
+                  }
+                }
+              }
+            }
+          }
+        }
+      }
+    },
+    "drag": {
+      "type": ["object", "null"],
+      "x-closure": "drag",
+      "default": null,
+      "description": "The drag law (gas-particle momentum exchange); required when gas is given, ignored when gas is null."
+    },
+    "coupling": {
+      "type": "object",
+      "additionalProperties": false,
+      "default": {},
+      "description": "How particles and gas exchange void fraction and momentum (PHYSICS.md section 0.2).",
+      "properties": {
+        "void_fraction": {
+          "type": "string", "enum": ["hoomans", "volume"], "default": "hoomans",
+          "description": "\"hoomans\": 2D area fraction converted to 3D, eps = 1 - 0.857383 (1 - eps_2D)^(3/2), as in the paper; \"volume\": eps = 1 - sum V_p / (dx dy D)."
+        },
+        "source": {
+          "type": "string", "enum": ["particle", "two_fluid"], "default": "particle",
+          "description": "Momentum source of the gas: \"particle\": the sum of the particle drag forces (momentum conserved exactly); \"two_fluid\": beta (u - v_mean) per cell."
+        },
+        "integration": {
+          "type": "string", "enum": ["explicit", "semi_implicit"], "default": "explicit",
+          "description": "Particle velocity update from the forces: \"explicit\" first order (the paper); \"semi_implicit\" treats the drag implicitly (stiff drag of small particles)."
+        },
+        "min_void_fraction": {
+          "type": "number", "exclusiveMinimum": 0, "exclusiveMaximum": 1, "default": 0.2,
+          "description": "Lower clamp of the cell void fraction passed to the drag law and the gas solver."
+        }
+      }
+    },
+    "initialization": {
+      "type": "object",
+      "additionalProperties": false,
+      "default": {},
+      "description": "Stages before the run proper.",
+      "properties": {
+        "settle": {
+          "type": "object",
+          "additionalProperties": false,
+          "required": ["duration"],
+          "description": "Pour and settle the particles first (absent: no settling); the run's time then restarts at 0.",
+          "properties": {
+            "gas_velocity": {"type": "number", "default": 0, "x-units": "m/s", "description": "Uniform superficial gas velocity through the bottom while settling (e.g. u_mf)."},
+            "duration": {"type": "number", "exclusiveMinimum": 0, "x-units": "s", "description": "Simulated time of the settling stage."}
+          }
+        }
+      }
+    },
+    "output": {
+      "type": "object",
+      "additionalProperties": false,
+      "default": {},
+      "description": "What a run writes into its run directory.",
+      "properties": {
+        "probes": {
+          "type": "array",
+          "default": [],
+          "description": "Point probes of gas quantities, written to probes.csv (needs a gas phase).",
+          "items": {
+            "type": "object",
+            "additionalProperties": false,
+            "description": "One probe.",
+            "required": ["name", "quantity", "position"],
+            "properties": {
+              "name": {"type": "string", "description": "Column name in probes.csv (unique, not \"time\")."},
+              "quantity": {
+                "type": "string", "enum": ["pressure", "void_fraction", "gas_velocity_x", "gas_velocity_y"],
+                "description": "\"pressure\": gauge pressure relative to gas.outlet_pressure [Pa]; \"void_fraction\" [1]; \"gas_velocity_x\", \"gas_velocity_y\": interstitial gas velocity [m/s]; interpolated to the position."
+              },
+              "position": {
+                "type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2, "x-units": "m",
+                "description": "[x, y] inside the domain."
+              }
+            }
+          }
+        },
+        "probe_interval": {"type": "number", "exclusiveMinimum": 0, "default": 0.001, "x-units": "s", "description": "Interval between rows of probes.csv."},
+        "energy_interval": {"type": "number", "exclusiveMinimum": 0, "default": 0.01, "x-units": "s", "description": "Interval between rows of energy.csv."},
+        "snapshot_interval": {"type": ["number", "null"], "exclusiveMinimum": 0, "default": 0.05, "x-units": "s", "description": "Interval between snapshots (VTK files, snapshots.h5); null: none."},
+        "checkpoint_interval": {"type": ["number", "null"], "exclusiveMinimum": 0, "default": null, "x-units": "s", "description": "Interval between checkpoints (checkpoint.h5, overwritten); null: only at the end of a run or when it is interrupted."},
+        "formats": {
+          "type": "array", "items": {"type": "string", "enum": ["csv", "vtk", "hdf5"]}, "default": ["csv", "vtk"],
+          "description": "Output formats: \"csv\" (probes.csv, energy.csv), \"vtk\" (ParaView snapshots), \"hdf5\" (snapshots.h5, checkpoint.h5)."
+        }
+      }
+    },
+    "plugin_paths": {
+      "type": "array", "items": {"type": "string"}, "default": [],
+      "description": "Folders searched for plugins before HSDPM_PLUGIN_PATH and the installed folder (relative to the case file; stored as absolute paths)."
+    },
+    "provenance": {
+      "type": "object",
+      "description": "Written by hsdpm into case.resolved.json: hsdpm version, case file, overrides, and per closure slot the model, library, version, file and reference. Ignored (replaced) on input."
+    }
+  }
+}
+)json";
+
+// Gives every {"x-closure": KIND} schema the common slot shape; works on json and ordered_json.
+template <class Json>
+void expand_closures(Json& schema) {
+  if (!schema.is_object()) return;
+  if (schema.contains("x-closure")) {
+    const std::string kind = schema["x-closure"].template get<std::string>();
+    if (!schema.contains("type")) schema["type"] = "object";
+    schema["additionalProperties"] = false;
+    schema["required"] = Json::array({"plugin"});
+    Json plugin = Json::object();
+    plugin["type"] = "string";
+    plugin["description"] = "Name of a " + kind +
+                            " model (hsdpm plugins lists them), or a path to a plugin library "
+                            "(relative to the case file), optionally followed by :model.";
+    Json params = Json::object();
+    params["type"] = "object";
+    params["default"] = Json::object();
+    params["description"] = "Parameters of the model, validated against the model's own schema "
+                            "(hsdpm plugins describe NAME).";
+    Json properties = Json::object();
+    properties["plugin"] = plugin;
+    properties["params"] = params;
+    schema["properties"] = properties;
+    return;
+  }
+  for (const char* key : {"properties"}) {
+    if (schema.contains(key)) {
+      for (auto& child : schema[key]) expand_closures(child);
+    }
+  }
+  if (schema.contains("items")) expand_closures(schema["items"]);
+  if (schema.contains("anyOf")) {
+    for (auto& child : schema["anyOf"]) expand_closures(child);
+  }
+}
+
+}  // namespace
+
+const json& case_schema() {
+  static const json schema = [] {
+    json s = json::parse(kCaseSchema);
+    expand_closures(s);
+    return s;
+  }();
+  return schema;
+}
+
+const nlohmann::ordered_json& case_schema_in_order() {
+  static const nlohmann::ordered_json schema = [] {
+    nlohmann::ordered_json s = nlohmann::ordered_json::parse(kCaseSchema);
+    expand_closures(s);
+    return s;
+  }();
+  return schema;
+}
+
+}  // namespace hsdpm::config

@@ -1,0 +1,124 @@
+// overrides.cpp - `--set key.path=VALUE` on a case document.
+//
+// Syntax (docs/config.md, "Overrides"):
+//   key path  segments separated by '.'; a segment may end in one or more [N] array indices
+//             ("output.probes[0].name"); a segment that is all digits indexes an existing array
+//             ("output.probes.0.name"), otherwise it is an object key.
+//   VALUE     parsed as JSON ("0.2", "[15, 25]", "null", "{\"plugin\": \"uniform\"}"); when it is not
+//             valid JSON it is taken as a string, so `drag.plugin=gidaspow` needs no quotes.
+// Missing objects on the way are created (and null is replaced by an object, so gas.cells=[10,10]
+// works on a granular case); an index may address an existing item or append one (N == size).
+#include <cctype>
+#include <string>
+#include <vector>
+
+#include "hsdpm/config/case.hpp"
+#include "hsdpm/error.hpp"
+
+namespace hsdpm::config {
+
+namespace {
+
+struct Step {
+  std::string key;       // for an object member
+  size_t index = 0;      // for an array item
+  bool is_index = false; // written as [N]
+  bool digits = false;   // a dotted segment of digits only: an index if the node is an array
+};
+
+bool all_digits(const std::string& s) {
+  if (s.empty()) return false;
+  for (char c : s) {
+    if (!std::isdigit(static_cast<unsigned char>(c))) return false;
+  }
+  return true;
+}
+
+[[noreturn]] void bad(const std::string& assignment, const std::string& why) {
+  throw InputError("--set '" + assignment + "': " + why);
+}
+
+std::vector<Step> parse_path(const std::string& path, const std::string& assignment) {
+  std::vector<Step> steps;
+  size_t pos = 0;
+  while (true) {
+    const size_t dot = path.find('.', pos);
+    const std::string segment = path.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos);
+    const size_t bracket = segment.find('[');
+    const std::string name = segment.substr(0, bracket);
+    if (name.empty() && (bracket != 0 || steps.empty())) {
+      bad(assignment, "empty key segment in '" + path + "' (expected key.path=VALUE)");
+    }
+    if (!name.empty()) {
+      Step step;
+      step.key = name;
+      step.digits = all_digits(name);
+      if (name.find(']') != std::string::npos) bad(assignment, "unmatched ']' in '" + path + "'");
+      steps.push_back(step);
+    }
+    size_t b = bracket;
+    while (b != std::string::npos) {
+      const size_t close = segment.find(']', b);
+      if (close == std::string::npos) bad(assignment, "unmatched '[' in '" + path + "'");
+      const std::string number = segment.substr(b + 1, close - b - 1);
+      if (!all_digits(number)) bad(assignment, "array index '[" + number + "]' is not a non-negative integer");
+      Step step;
+      step.is_index = true;
+      step.index = std::stoul(number);
+      steps.push_back(step);
+      if (close + 1 == segment.size()) break;
+      if (segment[close + 1] != '[') bad(assignment, "unexpected text after ']' in '" + path + "'");
+      b = close + 1;
+    }
+    if (dot == std::string::npos) break;
+    pos = dot + 1;
+  }
+  return steps;
+}
+
+}  // namespace
+
+void apply_override(json& document, const std::string& assignment) {
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos) bad(assignment, "expected key.path=VALUE (no '=' found)");
+  const std::string path = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  if (path.empty()) bad(assignment, "expected key.path=VALUE (the key is empty)");
+  const std::vector<Step> steps = parse_path(path, assignment);
+
+  json value = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (value.is_discarded()) value = text;
+
+  json* node = &document;
+  std::string where;  // the path walked so far, for messages
+  for (const Step& step : steps) {
+    const bool index = step.is_index || (step.digits && node->is_array());
+    if (index) {
+      const size_t i = step.is_index ? step.index : std::stoul(step.key);
+      if (node->is_null()) *node = json::array();
+      if (!node->is_array()) {
+        bad(assignment, (where.empty() ? std::string("the case") : where) + " is " + node->dump() +
+                            ", not an array");
+      }
+      if (i > node->size()) {
+        bad(assignment, where + "[" + std::to_string(i) + "]: index out of range (the array has " +
+                            std::to_string(node->size()) + " items; use " + std::to_string(node->size()) +
+                            " to append)");
+      }
+      if (i == node->size()) node->push_back(nullptr);
+      node = &(*node)[i];
+      where += "[" + std::to_string(i) + "]";
+    } else {
+      if (node->is_null()) *node = json::object();
+      if (!node->is_object()) {
+        bad(assignment, "cannot set '" + step.key + "' inside " + where + ", which is " + node->dump() +
+                            " (not an object)");
+      }
+      node = &(*node)[step.key];
+      where += (where.empty() ? "" : ".") + step.key;
+    }
+  }
+  *node = std::move(value);
+}
+
+}  // namespace hsdpm::config

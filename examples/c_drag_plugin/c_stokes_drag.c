@@ -1,0 +1,112 @@
+/* c_stokes: creeping-flow drag in a swarm, F_d = factor * eps^-3.65 (the Re -> 0 limit of Wen and
+ * Yu 1966), written in plain C99 against the hsdpm ABI headers only: no SDK, no C++.
+ *
+ * Shows what the SDK otherwise does for an author: the static descriptors, the parameter parsing
+ * (hsdpm passes normalised JSON such as {"factor":1.0}; this plugin reads its one number with
+ * strtod), the error buffer and the checks of the structs it receives. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hsdpm/abi/hsdpm_drag.h"
+
+struct hsdpm_instance {
+  double factor;
+};
+
+static void set_error(hsdpm_error* err, const char* message) {
+  size_t length = strlen(message);
+  if (err == NULL) return;
+  err->length = length;
+  if (err->buf == NULL || err->capacity == 0) return;
+  if (length > err->capacity - 1) length = err->capacity - 1;
+  memcpy(err->buf, message, length);
+  err->buf[length] = '\0';
+}
+
+/* Finds "key": NUMBER in a flat JSON object; returns 1 and the value if present. */
+static int read_number(const char* json, const char* key, double* value) {
+  char pattern[64];
+  const char* at;
+  char* end;
+  snprintf(pattern, sizeof(pattern), "\"%s\"", key);
+  at = strstr(json, pattern);
+  if (at == NULL) return 0;
+  at = strchr(at + strlen(pattern), ':');
+  if (at == NULL) return -1;
+  *value = strtod(at + 1, &end);
+  return end == at + 1 ? -1 : 1;
+}
+
+static hsdpm_status c_stokes_create(const hsdpm_host* host, const char* params_json, size_t params_len,
+                                    hsdpm_instance** out, hsdpm_error* err) {
+  double factor = 1.0;
+  int found;
+  struct hsdpm_instance* self;
+  (void)host;
+  (void)params_len;
+  *out = NULL;
+  found = params_json != NULL ? read_number(params_json, "factor", &factor) : 0;
+  if (found < 0) {
+    set_error(err, "/factor: expected a number");
+    return HSDPM_E_BAD_PARAMS;
+  }
+  if (!(factor > 0.0)) {
+    set_error(err, "/factor: must be > 0");
+    return HSDPM_E_BAD_PARAMS;
+  }
+  self = (struct hsdpm_instance*)malloc(sizeof(*self));
+  if (self == NULL) return HSDPM_E_NO_MEMORY;
+  self->factor = factor;
+  *out = self;
+  return HSDPM_OK;
+}
+
+static void c_stokes_destroy(hsdpm_instance* self) { free(self); }
+
+static hsdpm_status c_stokes_evaluate(const hsdpm_instance* self, const hsdpm_drag_batch* in,
+                                      hsdpm_drag_result* out, hsdpm_error* err) {
+  size_t i;
+  if (in == NULL || out == NULL || in->hdr.type != HSDPM_TYPE_DRAG_BATCH ||
+      out->hdr.type != HSDPM_TYPE_DRAG_RESULT) {
+    set_error(err, "c_stokes: bad batch");
+    return HSDPM_E_BAD_ARGUMENT;
+  }
+  for (i = 0; i < in->n; ++i) {
+    const double f_d = self->factor * pow(in->eps[i], -3.65);
+    const double mu = in->mu_g[i], d = in->d_p[i], eps = in->eps[i];
+    if (out->f_d) out->f_d[i] = f_d;
+    if (out->k_p) out->k_p[i] = 3.0 * 3.14159265358979323846 * mu * d * eps * f_d;
+    if (out->beta) out->beta[i] = 18.0 * mu * eps * (1.0 - eps) * f_d / (d * d);
+  }
+  return HSDPM_OK;
+}
+
+static const hsdpm_drag_ops c_stokes_ops = {HSDPM_HEADER_INIT(hsdpm_drag_ops, HSDPM_TYPE_DRAG_OPS), 0u, 0u,
+                                            c_stokes_evaluate};
+
+static const hsdpm_model c_stokes_model = {
+    HSDPM_HEADER_INIT(hsdpm_model, HSDPM_TYPE_MODEL),
+    HSDPM_KIND_DRAG,
+    HSDPM_THREADS_SHARED,
+    "c_stokes",
+    "creeping-flow swarm drag F_d = factor eps^-3.65 (plain C example)",
+    "Wen, C.Y., Yu, Y.H. (1966) Chem. Eng. Prog. Symp. Ser. 62, 100-111 (Re -> 0 limit)",
+    "{\"type\": \"object\", \"properties\": {\"factor\": {\"type\": \"number\", \"default\": 1.0, "
+    "\"exclusiveMinimum\": 0, \"x-units\": \"1\", \"description\": \"multiplier of the drag\"}}, "
+    "\"additionalProperties\": false}",
+    0u,
+    c_stokes_create,
+    c_stokes_destroy,
+    &c_stokes_ops};
+
+static const hsdpm_model* const c_stokes_models[] = {&c_stokes_model};
+
+static const hsdpm_plugin c_stokes_plugin = {HSDPM_HEADER_INIT(hsdpm_plugin, HSDPM_TYPE_PLUGIN),
+                                             "c_stokes_drag", "1.0.0", "0.1.0", 1u, 0u, c_stokes_models};
+
+HSDPM_EXPORT const hsdpm_plugin* hsdpm_plugin_entry(const hsdpm_host* host) {
+  (void)host;
+  return &c_stokes_plugin;
+}

@@ -1,0 +1,1 @@
+add_subdirectory(hard_sphere)

@@ -1,0 +1,37 @@
+# Deliberately broken plugins for the loader tests: one variant of fixture_plugin.c per loader
+# check. Built outside the plugin search path, never installed.
+set(fixture_variants
+  valid:
+  not_a_plugin:FIXTURE_NO_ENTRY
+  null_entry:FIXTURE_NULL_ENTRY
+  wrong_major:FIXTURE_WRONG_MAJOR
+  small_header:FIXTURE_SMALL_HEADER
+  must_understand:FIXTURE_MUST_UNDERSTAND
+  missing_function:FIXTURE_MISSING_FUNCTION
+  duplicate:FIXTURE_DUPLICATE
+  bad_schema:FIXTURE_BAD_SCHEMA
+  no_models:FIXTURE_NO_MODELS)
+foreach(variant IN LISTS fixture_variants)
+  string(REPLACE ":" ";" parts "${variant}")
+  list(GET parts 0 name)
+  list(LENGTH parts n)
+  hsdpm_add_plugin(hsdpm_fixture_${name} C NO_INSTALL SOURCES fixture_plugin.c
+                   OUTPUT_DIRECTORY "${HSDPM_FIXTURE_PLUGIN_DIR}")
+  if(n GREATER 1)
+    list(GET parts 1 define)
+    if(define)
+      target_compile_definitions(hsdpm_fixture_${name} PRIVATE ${define})
+    endif()
+  endif()
+endforeach()
+
+# Two libraries in one folder defining the same drag model: both refused, neither used.
+foreach(copy a b)
+  hsdpm_add_plugin(hsdpm_fixture_twin_${copy} C NO_INSTALL SOURCES fixture_plugin.c
+                   OUTPUT_DIRECTORY "${HSDPM_FIXTURE_PLUGIN_DIR}/twins")
+  target_compile_definitions(hsdpm_fixture_twin_${copy} PRIVATE FIXTURE_MODEL_NAME="twin_drag")
+endforeach()
+
+# A C++ SDK plugin whose constructor throws: create() must return a status and the message.
+hsdpm_add_plugin(hsdpm_fixture_throwing NO_INSTALL SOURCES throwing_plugin.cpp
+                 OUTPUT_DIRECTORY "${HSDPM_FIXTURE_PLUGIN_DIR}")

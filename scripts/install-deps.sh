@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs what hsdpm needs to build and test from Debian's (or Ubuntu's) archive, by package name,
+# skipping what is already there. Needs root (or sudo). Safe to run again.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config binutils   # compiler, build, nm for the ABI tests
+  nlohmann-json3-dev libcli11-dev                         # case files, the command line
+  libgtest-dev libgmock-dev libbenchmark-dev              # tests and benchmarks
+  libeigen3-dev                                           # linear algebra
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2> /dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages are installed"
+  exit 0
+fi
+
+sudo=()
+[ "$(id -u)" -eq 0 ] || sudo=(sudo)
+echo "install-deps: installing ${missing[*]}"
+"${sudo[@]}" apt-get update -qq
+DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,235 @@
+// The plugin loader refuses every malformed library with its own clear message (one fixture per
+// check, see plugins/testing/fixture_plugin.c), discovers plugins in the documented search order,
+// and resolves closure slots by name or by file. The messages are part of the user interface, so
+// the tests assert their text.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "hsdpm/plugin/models.hpp"
+#include "hsdpm/plugin/registry.hpp"
+
+namespace fs = std::filesystem;
+using hsdpm::plugin::Library;
+using hsdpm::plugin::PluginError;
+using hsdpm::plugin::Registry;
+
+namespace {
+
+fs::path fixture(const std::string& name) {
+  return fs::path(HSDPM_TEST_FIXTURE_DIR) / ("hsdpm_fixture_" + name + ".so");
+}
+
+std::string refusal_of(const fs::path& path) {
+  try {
+    Library::open(path);
+  } catch (const PluginError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+// A fresh folder under the test's temporary directory, removed when the test ends.
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& name)
+      : path(fs::temp_directory_path() / ("hsdpm_loader_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+}  // namespace
+
+TEST(Loader, AcceptsAValidPlugin) {
+  auto lib = Library::open(fixture("valid"));
+  ASSERT_EQ(lib->models().size(), 1u);
+  EXPECT_STREQ(lib->models()[0]->name, "fixture_drag");
+  EXPECT_STREQ(lib->descriptor().library, "fixture");
+}
+
+TEST(Loader, FileNotFound) {
+  EXPECT_EQ(refusal_of("/nonexistent/hsdpm_x.so"), "plugin [/nonexistent/hsdpm_x.so]: file not found");
+}
+
+TEST(Loader, NotASharedLibrary) {
+  TempDir dir("notelf");
+  const fs::path fake = dir.path / "hsdpm_fake.so";
+  { std::ofstream(fake) << "this is not an ELF file\n"; }
+  const std::string message = refusal_of(fake);
+  EXPECT_EQ(message.rfind("cannot open plugin [" + fake.string() + "]: ", 0), 0u) << message;
+}
+
+TEST(Loader, MissingEntrySymbol) {
+  EXPECT_EQ(refusal_of(fixture("not_a_plugin")),
+            "plugin [" + fixture("not_a_plugin").string() +
+                "]: not an hsdpm plugin (no entry point hsdpm_plugin_entry)");
+}
+
+TEST(Loader, EntryReturnsNull) {
+  EXPECT_NE(refusal_of(fixture("null_entry")).find("hsdpm_plugin_entry returned no descriptor"),
+            std::string::npos);
+}
+
+TEST(Loader, AbiMajorMismatchNamesBothVersions) {
+  EXPECT_EQ(refusal_of(fixture("wrong_major")),
+            "plugin [" + fixture("wrong_major").string() +
+                "]: built for plugin ABI 2.0, this hsdpm implements ABI 1.0 (the major versions "
+                "must be equal)");
+}
+
+TEST(Loader, HeaderTooSmall) {
+  EXPECT_EQ(refusal_of(fixture("small_header")),
+            "plugin [" + fixture("small_header").string() +
+                "]: plugin descriptor is 24 bytes, smaller than the ABI 1.0 hsdpm_plugin (56 bytes)");
+}
+
+TEST(Loader, UnknownMustUnderstandBit) {
+  EXPECT_EQ(refusal_of(fixture("must_understand")),
+            "plugin [" + fixture("must_understand").string() +
+                "] (library 'fixture'), model 'fixture_drag': requires features this hsdpm does not "
+                "implement (must-understand bits 0x10000000000); upgrade hsdpm");
+}
+
+TEST(Loader, MissingRequiredFunction) {
+  EXPECT_EQ(refusal_of(fixture("missing_function")),
+            "plugin [" + fixture("missing_function").string() +
+                "] (library 'fixture'), model 'fixture_drag': missing required function drag.evaluate");
+}
+
+TEST(Loader, DuplicateModelNameInOneLibrary) {
+  EXPECT_EQ(refusal_of(fixture("duplicate")),
+            "plugin [" + fixture("duplicate").string() +
+                "] (library 'fixture'): defines drag model 'fixture_drag' twice");
+}
+
+TEST(Loader, SchemaThatDoesNotParse) {
+  const std::string message = refusal_of(fixture("bad_schema"));
+  EXPECT_EQ(message.rfind("plugin [" + fixture("bad_schema").string() +
+                              "] (library 'fixture'), model 'fixture_drag': parameter schema does not parse: ",
+                          0),
+            0u)
+      << message;
+}
+
+TEST(Loader, LibraryWithNoModels) {
+  EXPECT_EQ(refusal_of(fixture("no_models")),
+            "plugin [" + fixture("no_models").string() + "] (library 'fixture'): contains no models");
+}
+
+TEST(Registry, ScanningRecordsRefusalsWithoutFailing) {
+  Registry registry({HSDPM_TEST_FIXTURE_DIR});
+  EXPECT_NE(registry.find(HSDPM_KIND_DRAG, "fixture_drag"), nullptr) << "the valid fixture is usable";
+  // not_a_plugin, null_entry, wrong_major, small_header, must_understand, missing_function,
+  // duplicate, bad_schema, no_models; the throwing fixture is valid (it throws only in create).
+  EXPECT_EQ(registry.refusals().size(), 9u);
+  for (const auto& r : registry.refusals()) EXPECT_FALSE(r.reason.empty()) << r.path;
+}
+
+TEST(Registry, DuplicateNameAcrossLibrariesOfOneFolderIsRefused) {
+  Registry registry({fs::path(HSDPM_TEST_FIXTURE_DIR) / "twins"});
+  EXPECT_EQ(registry.find(HSDPM_KIND_DRAG, "twin_drag"), nullptr) << "ambiguous: neither is used";
+  ASSERT_EQ(registry.refusals().size(), 1u);
+  EXPECT_NE(registry.refusals()[0].reason.find("duplicate drag model 'twin_drag': also defined by ["),
+            std::string::npos)
+      << registry.refusals()[0].reason;
+}
+
+TEST(Registry, EarlierFolderWinsAndLaterOneIsReportedShadowed) {
+  TempDir first("first"), second("second");
+  fs::copy_file(fixture("valid"), first.path / "hsdpm_one.so");
+  fs::copy_file(fixture("valid"), second.path / "hsdpm_two.so");
+  Registry registry({first.path, second.path});
+  const auto* entry = registry.find(HSDPM_KIND_DRAG, "fixture_drag");
+  ASSERT_NE(entry, nullptr);
+  EXPECT_EQ(entry->library->path(), first.path / "hsdpm_one.so");
+  ASSERT_EQ(registry.shadowed().size(), 1u);
+  EXPECT_EQ(registry.shadowed()[0].by, first.path / "hsdpm_one.so");
+}
+
+TEST(Registry, CasePluginPathsComeFirst) {
+  TempDir case_dir("case");
+  fs::copy_file(fixture("valid"), case_dir.path / "hsdpm_case.so");
+  Registry registry({HSDPM_TEST_FIXTURE_DIR});
+  registry.set_case_plugin_paths({case_dir.path});
+  ASSERT_EQ(registry.search_dirs().front(), case_dir.path);
+  EXPECT_EQ(registry.find(HSDPM_KIND_DRAG, "fixture_drag")->library->path(), case_dir.path / "hsdpm_case.so");
+}
+
+TEST(Registry, EnvironmentPathPrecedesInstalledFolder) {
+  TempDir env_dir("env");
+  fs::copy_file(fixture("valid"), env_dir.path / "hsdpm_env.so");
+  ::setenv("HSDPM_PLUGIN_PATH", (env_dir.path.string() + ":/nonexistent").c_str(), 1);
+  const auto dirs = Registry::default_search_dirs();
+  ::unsetenv("HSDPM_PLUGIN_PATH");
+  ASSERT_GE(dirs.size(), 3u);
+  EXPECT_EQ(dirs[0], env_dir.path);
+  EXPECT_EQ(dirs[1], fs::path("/nonexistent"));
+  EXPECT_EQ(dirs.back().filename(), "plugins") << "the installed folder comes last";
+}
+
+TEST(Registry, UnknownNameListsTheAvailableOnes) {
+  Registry registry({HSDPM_TEST_PLUGIN_DIR, HSDPM_TEST_FIXTURE_DIR});
+  try {
+    registry.resolve(HSDPM_KIND_DRAG, "gidaspwo", ".", "drag.plugin");
+    FAIL() << "resolved an unknown name";
+  } catch (const hsdpm::InputError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.rfind("drag.plugin: no drag plugin named 'gidaspwo'; available: ", 0), 0u) << message;
+    EXPECT_NE(message.find("fixture_drag"), std::string::npos) << message;
+    EXPECT_NE(message.find("gidaspow"), std::string::npos) << message;
+  }
+}
+
+TEST(Registry, ResolveByFileListsThePathsTried) {
+  Registry registry({HSDPM_TEST_FIXTURE_DIR});
+  try {
+    registry.resolve(HSDPM_KIND_DRAG, "hsdpm_missing.so", "/case/dir", "drag.plugin");
+    FAIL() << "resolved a missing file";
+  } catch (const hsdpm::InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "drag.plugin: plugin file 'hsdpm_missing.so' not found; tried: /case/dir/hsdpm_missing.so, " +
+                  (fs::path(HSDPM_TEST_FIXTURE_DIR) / "hsdpm_missing.so").string());
+  }
+  const auto entry = registry.resolve(HSDPM_KIND_DRAG, fixture("valid").string(), "/", "drag.plugin");
+  EXPECT_STREQ(entry.model->name, "fixture_drag");
+  const auto picked = registry.resolve(HSDPM_KIND_DRAG, fixture("valid").string() + ":fixture_drag", "/", "drag.plugin");
+  EXPECT_STREQ(picked.model->name, "fixture_drag");
+  EXPECT_THROW(registry.resolve(HSDPM_KIND_COLLISION, fixture("valid").string(), "/", "collisions.particle_particle.plugin"),
+               hsdpm::InputError);
+}
+
+TEST(Registry, ExplicitFileThatIsRefusedSaysWhy) {
+  Registry registry({HSDPM_TEST_FIXTURE_DIR});
+  try {
+    registry.resolve(HSDPM_KIND_DRAG, fixture("wrong_major").string(), "/", "drag.plugin");
+    FAIL();
+  } catch (const PluginError& e) {
+    EXPECT_NE(std::string(e.what()).find("drag.plugin: plugin ["), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("built for plugin ABI 2.0"), std::string::npos);
+  }
+}
+
+TEST(Instances, ExceptionsInCreateBecomeMessages) {
+  Registry registry({HSDPM_TEST_FIXTURE_DIR});
+  const auto* entry = registry.find(HSDPM_KIND_DRAG, "throwing_drag");
+  ASSERT_NE(entry, nullptr);
+  EXPECT_NO_THROW(hsdpm::plugin::DragLaw(*entry, {{"fail", "none"}}));
+  const auto message_for = [&](const char* how) -> std::string {
+    try {
+      hsdpm::plugin::DragLaw law(*entry, {{"fail", how}});
+    } catch (const hsdpm::InputError& e) {
+      return e.what();
+    }
+    return "(created)";
+  };
+  EXPECT_NE(message_for("param").find("refused its parameters: /fail: asked to refuse"), std::string::npos);
+  EXPECT_NE(message_for("runtime").find("constructor failed on purpose"), std::string::npos);
+  EXPECT_NE(message_for("int").find("unknown exception in plugin"), std::string::npos);
+}

@@ -1,0 +1,5 @@
+# The hsdpm command end to end: exit codes and messages for good and bad input.
+hsdpm_add_gtest(cli_test SOURCES cli_test.cpp LABELS cli)
+target_compile_definitions(cli_test PRIVATE HSDPM_CLI_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+get_property(hsdpm_all_plugins GLOBAL PROPERTY HSDPM_PLUGIN_TARGETS)
+add_dependencies(cli_test hsdpm ${hsdpm_all_plugins})

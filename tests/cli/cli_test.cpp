@@ -1,0 +1,142 @@
+// The hsdpm command as a user meets it: exit codes (0 ok, 2 bad input, 1 run failure) and messages
+// that name the key, the value and what was expected (ARCHITECTURE.md, "Contract: the command line").
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <set>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int status;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs hsdpm with the arguments (already shell-quoted where needed), capturing both streams.
+Result hsdpm(const std::string& args) {
+  const fs::path dir = fs::temp_directory_path() / ("hsdpm_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string command = std::string("'") + HSDPM_EXE + "' " + args + " > '" +
+                              (dir / "out").string() + "' 2> '" + (dir / "err").string() + "'";
+  const int raw = std::system(command.c_str());
+  Result r{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir / "out"), slurp(dir / "err")};
+  fs::remove_all(dir);
+  return r;
+}
+
+std::string data(const std::string& name) { return std::string("'") + HSDPM_CLI_DATA + "/" + name + "'"; }
+
+}  // namespace
+
+TEST(Cli, Version) {
+  const auto r = hsdpm("--version");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("hsdpm 0."), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("plugin ABI 1.0"), std::string::npos) << r.out;
+}
+
+TEST(Cli, ValidateAGoodCase) {
+  const auto r = hsdpm("validate " + data("granular.json"));
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("valid"), std::string::npos);
+}
+
+TEST(Cli, MisspeltTopLevelKeySuggestsTheRightOne) {
+  const auto r = hsdpm("validate " + data("typo_particles.json"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("partcles"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("did you mean 'particles'"), std::string::npos) << r.err;
+}
+
+TEST(Cli, NegativeDensityNamesTheKey) {
+  const auto r = hsdpm("validate " + data("granular.json") + " --set particles.density=-5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("particles.density"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("-5"), std::string::npos) << r.err;
+}
+
+TEST(Cli, UnknownPluginListsTheAvailableOnesOfThatKind) {
+  const auto r = hsdpm("validate " + data("granular.json") +
+                       " --set 'collisions.particle_particle.plugin=\"wang_masn\"'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("collisions.particle_particle.plugin"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no collision plugin named 'wang_masn'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("walton"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("wang_mason"), std::string::npos) << r.err;
+}
+
+TEST(Cli, BadPluginParameterNamesTheParamsKey) {
+  const auto r = hsdpm("validate " + data("granular.json") +
+                       " --set collisions.particle_wall.params.restitution=1.5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("collisions.particle_wall.params.restitution"), std::string::npos) << r.err;
+}
+
+TEST(Cli, MissingCaseFile) {
+  const auto r = hsdpm("validate /nonexistent/case.json");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("/nonexistent/case.json"), std::string::npos) << r.err;
+}
+
+TEST(Cli, UnknownOptionIsBadInput) {
+  EXPECT_EQ(hsdpm("validate " + data("granular.json") + " --no-such-option").status, 2);
+  EXPECT_EQ(hsdpm("").status, 2) << "a subcommand is required";
+}
+
+TEST(Cli, PluginsListingAsJson) {
+  const auto r = hsdpm("plugins --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto listing = nlohmann::json::parse(r.out);
+  std::set<std::string> names;
+  for (const auto& m : listing["models"]) names.insert(m["kind"].get<std::string>() + "." + m["name"].get<std::string>());
+  for (const char* expected : {"drag.gidaspow", "drag.gidaspow_blend", "size_distribution.uniform",
+                               "size_distribution.lognormal", "collision.wang_mason", "collision.walton"})
+    EXPECT_TRUE(names.count(expected)) << expected;
+  EXPECT_TRUE(listing["refused"].empty()) << listing["refused"].dump();
+}
+
+TEST(Cli, DescribeShowsParametersUnitsAndReference) {
+  const auto r = hsdpm("plugins describe wang_mason");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("restitution"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("friction"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("reference:"), std::string::npos) << r.out;
+  EXPECT_EQ(hsdpm("plugins describe collision.walton").status, 0);
+  const auto bad = hsdpm("plugins describe wang_masn");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("did you mean 'wang_mason'"), std::string::npos) << bad.err;
+}
+
+TEST(Cli, RunWritesTheResolvedCaseAndRefusesToOverwrite) {
+  const fs::path out = fs::temp_directory_path() / ("hsdpm_cli_run_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const auto r = hsdpm("run " + data("granular.json") + " --out '" + out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto resolved = nlohmann::json::parse(slurp(out / "case.resolved.json"));
+  EXPECT_EQ(resolved["particles"]["seed"], 1) << "defaults are filled in";
+  EXPECT_TRUE(resolved["particles"]["size_distribution"]["params"].contains("count_median_diameter"));
+  const auto again = hsdpm("run " + data("granular.json") + " --out '" + out.string() + "'");
+  EXPECT_EQ(again.status, 2);
+  EXPECT_NE(again.err.find("--overwrite"), std::string::npos) << again.err;
+  EXPECT_EQ(hsdpm("run " + data("granular.json") + " --out '" + out.string() + "' --overwrite").status, 0);
+  fs::remove_all(out);
+}

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Installs the build tree to a fresh prefix, builds examples/custom_drag_plugin (C++ SDK) and
+# examples/c_drag_plugin (plain C) against that prefix alone, then checks that the *installed*
+# hsdpm lists, describes and validates a case with each example drag law.
+# Usage: out_of_tree.sh BUILD_DIR SOURCE_DIR WORK_DIR
+set -euo pipefail
+build=$1 src=$2 work=$3
+rm -rf "$work"
+mkdir -p "$work"
+prefix=$work/prefix
+
+cmake --install "$build" --prefix "$prefix" > "$work/install.log"
+hsdpm=$prefix/bin/hsdpm
+test -x "$hsdpm"
+test -f "$prefix/include/hsdpm/abi/hsdpm_abi.h"
+test -f "$prefix/include/hsdpm/sdk/plugin.hpp"
+ls "$prefix"/lib*/hsdpm/plugins/hsdpm_drag_classic.so > /dev/null
+
+generator=()
+command -v ninja > /dev/null && generator=(-G Ninja)
+for example in custom_drag_plugin c_drag_plugin; do
+  cmake -S "$src/examples/$example" -B "$work/$example" "${generator[@]}" \
+        -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release > "$work/$example.configure.log"
+  cmake --build "$work/$example" > "$work/$example.build.log"
+done
+
+export HSDPM_PLUGIN_PATH=$work/custom_drag_plugin:$work/c_drag_plugin
+# The installed command finds its own built-in plugins (installed folder) and the examples.
+"$hsdpm" plugins > "$work/plugins.txt"
+grep -q "gidaspow" "$work/plugins.txt"
+grep -q "voidage_power_law" "$work/plugins.txt"
+grep -q "c_stokes" "$work/plugins.txt"
+if grep -q "Refused" "$work/plugins.txt"; then cat "$work/plugins.txt"; exit 1; fi
+
+"$hsdpm" plugins describe voidage_power_law > "$work/describe.txt"
+grep -q "exponent" "$work/describe.txt"
+grep -q "default: 3.65" "$work/describe.txt"
+"$hsdpm" plugins describe c_stokes | grep -q "factor"
+
+case=$src/tests/install/custom_drag_case.json
+"$hsdpm" validate "$case"
+"$hsdpm" validate "$case" --set drag.plugin='"c_stokes"' --set drag.params='{"factor": 2.0}'
+# A bad parameter of the example plugin is reported with its key (exit code 2).
+set +e
+"$hsdpm" validate "$case" --set drag.params.exponent=-1 2> "$work/bad.txt"
+status=$?
+set -e
+test "$status" -eq 2
+grep -q "drag.params.exponent" "$work/bad.txt"
+echo "out-of-tree plugins: OK"

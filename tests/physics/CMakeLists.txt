@@ -1,0 +1,9 @@
+# Physics unit tests of the built-in closure plugins: each test includes the model classes directly
+# (the plugins' *_models INTERFACE targets) and calls them through the C descriptors the SDK builds,
+# the path the core uses.
+hsdpm_add_gtest(physics_drag_classic SOURCES test_drag_classic.cpp
+                LABELS physics LIBS hsdpm_drag_classic_models hsdpm::sdk)
+hsdpm_add_gtest(physics_size_distribution_basic SOURCES test_size_distribution_basic.cpp
+                LABELS physics LIBS hsdpm_size_distribution_basic_models hsdpm::sdk)
+hsdpm_add_gtest(physics_collision_hard_sphere SOURCES test_collision_hard_sphere.cpp
+                LABELS physics LIBS hsdpm_collision_hard_sphere_models hsdpm::sdk)

@@ -1,0 +1,21 @@
+# Unit tests of the core (label: unit): the case-file schema validator, suggestions, --set
+# overrides, case validation and the generated config reference.
+hsdpm_add_gtest(hsdpm_unit_config
+  SOURCES test_schema.cpp test_suggest.cpp test_overrides.cpp test_case.cpp test_config_docs.cpp
+  LABELS unit)
+
+# docs/config.md is generated from the case schema: `cmake --build BUILD --target hsdpm_update_config_docs`
+# rewrites it (the same text as `hsdpm docs config`).
+add_executable(hsdpm_gen_config_docs "${PROJECT_SOURCE_DIR}/tools/gen_config_docs.cpp")
+target_link_libraries(hsdpm_gen_config_docs PRIVATE hsdpm_core)
+add_custom_target(hsdpm_update_config_docs
+  COMMAND hsdpm_gen_config_docs "${PROJECT_SOURCE_DIR}/docs/config.md"
+  COMMENT "Regenerating docs/config.md from the case schema"
+  VERBATIM)
+
+# The tests that resolve cases against the real registry need the built-in plugins built.
+foreach(plugin hsdpm_size_distribution_basic hsdpm_collision_hard_sphere hsdpm_drag_classic)
+  if(TARGET ${plugin})
+    add_dependencies(hsdpm_unit_config ${plugin})
+  endif()
+endforeach()
