@@ -25,6 +25,14 @@ add_library(hsdpm_core STATIC
   src/config/overrides.cpp
   src/config/suggest.cpp
   src/config/docs.cpp
+  src/particles/particles.cpp
+  src/particles/placement.cpp
+  src/io/atomic_file.cpp
+  src/io/csv_writer.cpp
+  src/io/progress.cpp
+  src/simulation/interrupt.cpp
+  src/simulation/granular_run.cpp
+  src/collisions/engine.cpp
 )
 add_library(hsdpm::core ALIAS hsdpm_core)
 set_target_properties(hsdpm_core PROPERTIES EXPORT_NAME core OUTPUT_NAME hsdpm)

@@ -14,7 +14,15 @@ function(hsdpm_add_gtest name)
     HSDPM_BINARY_DIR="${PROJECT_BINARY_DIR}"
     HSDPM_EXE="$<TARGET_FILE:hsdpm>")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  list(LENGTH ARG_LABELS n_labels)
+  if(n_labels GREATER 1)
+    # gtest_discover_tests() cannot pass a list of labels through; such suites (the long
+    # validations) run as one ctest test.
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT 1800)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  endif()
 endfunction()
 
 foreach(dir abi unit physics conformance cli install)

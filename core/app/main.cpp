@@ -4,9 +4,9 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -18,7 +18,10 @@
 #include "hsdpm/config/case.hpp"
 #include "hsdpm/config/suggest.hpp"
 #include "hsdpm/error.hpp"
+#include "hsdpm/io/atomic_file.hpp"
 #include "hsdpm/plugin/registry.hpp"
+#include "hsdpm/simulation/granular_run.hpp"
+#include "hsdpm/simulation/interrupt.hpp"
 #include "hsdpm/version.h"
 
 namespace fs = std::filesystem;
@@ -202,50 +205,70 @@ int cmd_validate(const std::string& file, const std::vector<std::string>& overri
   return kExitOk;
 }
 
-// Writes a file so that a crash never leaves a half-written one: temporary file, then rename.
-void write_atomically(const fs::path& path, const std::string& content) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw hsdpm::RunError("cannot write " + tmp.string());
-    out << content;
-    out.flush();
-    if (!out) throw hsdpm::RunError("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
-}
-
-struct RunOptions {
+struct RunArgs {
   std::string file;
   std::string out;
   std::vector<std::string> overrides;
-  double end_time = -1.0;
+  std::optional<double> end_time;
   bool resume = false;
   bool overwrite = false;
 };
 
-int cmd_run(const RunOptions& opt) {
+std::string number_text(double x) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.6g", x);
+  return buffer;
+}
+
+int cmd_run(const RunArgs& opt) {
+  if (opt.resume) throw hsdpm::InputError("--resume: checkpoints are not implemented yet");
   hsdpm::plugin::Registry registry;
   std::vector<std::string> overrides = opt.overrides;
-  if (opt.end_time >= 0.0) {
+  if (opt.end_time) {
     std::ostringstream set;
     set.precision(17);
-    set << "time.end=" << opt.end_time;
+    set << "time.end=" << *opt.end_time;
     overrides.push_back(set.str());
   }
   const auto loaded = hsdpm::config::load_case(opt.file, overrides, registry);
   const std::string name = loaded.resolved.contains("name") ? value_text(loaded.resolved["name"])
                                                             : fs::path(opt.file).stem().string();
   const fs::path out_dir = opt.out.empty() ? fs::path("runs") / name : fs::path(opt.out);
-  if (fs::exists(out_dir / "case.resolved.json") && !opt.overwrite && !opt.resume)
+  if (fs::exists(out_dir / "case.resolved.json") && !opt.overwrite)
     throw hsdpm::InputError("--out: " + out_dir.string() +
-                            " already holds a run; pass --overwrite to replace it or --resume to continue it");
+                            " already holds a run; pass --overwrite to replace it (or choose another --out)");
   fs::create_directories(out_dir);
-  write_atomically(out_dir / "case.resolved.json", loaded.resolved.dump(2) + "\n");
-  std::cout << "hsdpm run: case '" << name << "' is valid; wrote " << (out_dir / "case.resolved.json").string()
-            << "\n"
-            << "hsdpm run: this build has no particle or gas solver yet, so nothing was simulated and no\n"
-            << "           time series were written (the collision engine, gas phase and coupling land next)\n";
+  // What an earlier run left there must not be mistaken for this run's results.
+  for (const char* stale : {"summary.json", "energy.csv"}) fs::remove(out_dir / stale);
+  hsdpm::io::write_file_atomically(out_dir / "case.resolved.json", loaded.resolved.dump(2) + "\n");
+
+  if (!loaded.resolved.value("gas", json()).is_null()) {
+    std::cout << "hsdpm run: case '" << name << "' is valid; wrote " << (out_dir / "case.resolved.json").string()
+              << "\n"
+              << "hsdpm run: the gas phase is not in this build yet, so nothing was simulated (granular-only\n"
+              << "           cases, \"gas\": null, do run; the gas solver and coupling land next)\n";
+    return kExitOk;
+  }
+
+  hsdpm::simulation::RunOptions options;
+  options.out_dir = out_dir;
+  const auto outcome = hsdpm::simulation::run_granular(loaded, registry, options);
+  const json& s = outcome.summary;
+  const std::string where = out_dir.string();
+  if (outcome.status == "interrupted") {
+    std::cerr << "hsdpm run: interrupted by " << hsdpm::simulation::InterruptGuard::signal_name(outcome.signal)
+              << " at t = " << number_text(s["simulated_time"].get<double>()) << " of "
+              << number_text(s["end_time"].get<double>()) << " s (" << s["steps"].get<uint64_t>()
+              << " steps); saved case.resolved.json, energy.csv up to that time and summary.json (status "
+                 "\"interrupted\") in "
+              << where << "\n";
+    return kExitRunFailure;
+  }
+  std::cout << "hsdpm run: case '" << name << "' completed: t = " << number_text(s["simulated_time"].get<double>())
+            << " s, " << s["steps"].get<uint64_t>() << " steps, " << s["collisions"].get<uint64_t>()
+            << " collisions in " << number_text(s["wall_seconds"].get<double>()) << " s (engine: "
+            << number_text(s["collisions_per_second"].get<double>()) << " collisions/s); results in " << where
+            << "\n";
   return kExitOk;
 }
 
@@ -258,13 +281,13 @@ int main(int argc, char** argv) {
                                         std::to_string(HSDPM_ABI_MINOR) + ")");
   app.require_subcommand(1);
 
-  RunOptions run_opt;
+  RunArgs run_opt;
   auto* run = app.add_subcommand("run", "Run a case file");
   run->add_option("CASE", run_opt.file, "case file (JSON)")->required();
   run->add_option("--out", run_opt.out, "run directory (default runs/<case name>)");
   run->add_option("--set", run_opt.overrides, "override a case key: key.path=VALUE (JSON syntax)");
   run->add_option("--end-time", run_opt.end_time, "override time.end [s]");
-  run->add_flag("--resume", run_opt.resume, "continue the run in --out from its checkpoint");
+  run->add_flag("--resume", run_opt.resume, "continue the run in --out from its checkpoint (not implemented yet)");
   run->add_flag("--overwrite", run_opt.overwrite, "replace an existing run in --out");
 
   std::string validate_file;

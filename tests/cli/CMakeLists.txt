@@ -3,3 +3,7 @@ hsdpm_add_gtest(cli_test SOURCES cli_test.cpp LABELS cli)
 target_compile_definitions(cli_test PRIVATE HSDPM_CLI_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 get_property(hsdpm_all_plugins GLOBAL PROPERTY HSDPM_PLUGIN_TARGETS)
 add_dependencies(cli_test hsdpm ${hsdpm_all_plugins})
+
+# `hsdpm run` on granular-only cases: the run directory's files, --end-time, interrupts.
+hsdpm_add_gtest(run_test SOURCES run_test.cpp LABELS cli)
+add_dependencies(run_test hsdpm ${hsdpm_all_plugins})

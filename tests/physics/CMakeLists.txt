@@ -7,3 +7,12 @@ hsdpm_add_gtest(physics_size_distribution_basic SOURCES test_size_distribution_b
                 LABELS physics LIBS hsdpm_size_distribution_basic_models hsdpm::sdk)
 hsdpm_add_gtest(physics_collision_hard_sphere SOURCES test_collision_hard_sphere.cpp
                 LABELS physics LIBS hsdpm_collision_hard_sphere_models hsdpm::sdk)
+
+# The collision engine with the built-in collision plugins loaded through the registry.
+hsdpm_add_gtest(physics_engine SOURCES test_engine.cpp LABELS physics)
+get_property(hsdpm_all_plugins GLOBAL PROPERTY HSDPM_PLUGIN_TARGETS)
+add_dependencies(physics_engine ${hsdpm_all_plugins})
+
+# The poured bed: long (~5e7 collisions), so labelled validation; not run under the sanitizers.
+hsdpm_add_gtest(physics_engine_pour SOURCES test_engine_pour.cpp LABELS physics validation)
+add_dependencies(physics_engine_pour ${hsdpm_all_plugins})

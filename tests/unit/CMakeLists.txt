@@ -19,3 +19,10 @@ foreach(plugin hsdpm_size_distribution_basic hsdpm_collision_hard_sphere hsdpm_d
     add_dependencies(hsdpm_unit_config ${plugin})
   endif()
 endforeach()
+
+# Particle storage and initial placement (random packing, lattice, file, initial velocities); the
+# polydisperse tests sample the built-in lognormal plugin.
+hsdpm_add_gtest(hsdpm_unit_particles SOURCES test_particles.cpp test_placement.cpp LABELS unit)
+if(TARGET hsdpm_size_distribution_basic)
+  add_dependencies(hsdpm_unit_particles hsdpm_size_distribution_basic)
+endif()

@@ -93,7 +93,7 @@ const char* const kCaseSchema = R"json(
             },
             "path": {
               "type": "string",
-              "description": "CSV file (method file; relative to the case file) with a header row and one particle per row: columns x, y [m], optionally d [m], vx, vy [m/s]. hsdpm stores it as an absolute path."
+              "description": "CSV file (method file; relative to the case file; hsdpm stores it as an absolute path): a header row naming the columns, then one particle per row. Columns x, y, d [m] are required; vx, vy [m/s] (together) and omega [rad/s] are optional; any order; blank lines and lines starting with # are skipped. Diameters come from the file (the size distribution is not sampled); velocities too when it has vx, vy (initial_velocity.std must then be 0), else as set by initial_velocity. The rows must number particles.count, lie inside the domain and not overlap."
             }
           }
         },
@@ -115,7 +115,24 @@ const char* const kCaseSchema = R"json(
       "required": ["particle_particle", "particle_wall"],
       "properties": {
         "particle_particle": {"x-closure": "collision", "description": "Collision model between two particles, e.g. {\"plugin\": \"wang_mason\", \"params\": {\"restitution\": 0.9, \"friction\": 0.3}}."},
-        "particle_wall": {"x-closure": "collision", "description": "Collision model between a particle and a wall."}
+        "particle_wall": {"x-closure": "collision", "description": "Collision model between a particle and a wall."},
+        "contact_duration": {
+          "type": "number", "minimum": 0, "default": 1e-05, "x-units": "s",
+          "x-reference": "S. Luding, S. McNamara, How to handle the inelastic collapse of a dissipative hard-sphere gas with the TC model, Granular Matter 1 (1998) 113-128",
+          "description": "Contact duration t_c of the TC model (Luding & McNamara 1998): a collision is elastic and frictionless if either partner collided less than t_c ago (prevents inelastic collapse); 0: off."
+        },
+        "neighbor_skin": {
+          "type": ["number", "null"], "exclusiveMinimum": 0, "default": null, "x-units": "m",
+          "description": "Skin of the collision engine's neighbour lists (larger: fewer rebuilds, more candidate pairs); null: 0.25 times the largest particle diameter."
+        },
+        "max_collisions_per_particle_step": {
+          "type": "integer", "minimum": 1, "default": 10000,
+          "description": "Guard against inelastic collapse and runaway event loops: the run fails (exit 1) when one particle collides more often than this within one time step."
+        },
+        "check_invariants": {
+          "type": "boolean", "default": false,
+          "description": "Check after every time step that no particles overlap, all are inside the box and the state is finite (slow; always on in debug builds)."
+        }
       }
     },
     "gas": {

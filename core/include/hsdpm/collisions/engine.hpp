@@ -1,0 +1,76 @@
+// hsdpm/collisions/engine.hpp - the event-driven hard-sphere collision engine.
+//
+// advance(dt) moves every particle in free flight over dt and processes the binary collisions
+// (particle-particle and particle-wall) one at a time in time order, each with the impulse of a
+// collision-model plugin. External forces are not its business: the caller kicks the velocities
+// before each step (PHYSICS.md 1.5), so within a step every trajectory is a straight line.
+// docs/engine.md describes the algorithm, its parameters and its counters.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hsdpm/particles/particles.hpp"
+#include "hsdpm/plugin/models.hpp"
+
+namespace hsdpm {
+
+struct EngineSettings {
+  std::array<double, kDim> box{};                 // domain size; walls at 0 and box[k]   [m]
+  std::array<bool, kDim> periodic{};              // no walls in a periodic direction
+  double skin = -1.0;                             // neighbour-list skin; <= 0: 0.25 d_max [m]
+  double contact_duration = 0.0;                  // TC model t_c; 0: off                 [s]
+  uint64_t max_collisions_per_particle_step = 10000;  // guard: RunError beyond this
+  bool check_invariants = false;                  // after every step (always on in debug builds)
+};
+
+// Cumulative counters since the engine was created.
+struct EngineCounters {
+  uint64_t collisions_particle_particle = 0;
+  uint64_t collisions_particle_wall = 0;
+  uint64_t tc_elastic = 0;               // collisions made elastic by the TC model
+  uint64_t events_scheduled = 0;         // event predictions (one per particle per sweep, plus
+                                         // one per re-prediction after a collision)
+  uint64_t events_stale = 0;             // predictions voided because the partner collided first
+  uint64_t neighbor_rebuilds = 0;
+  uint64_t steps = 0;
+  uint64_t max_collisions_per_particle_step = 0;  // the largest seen in any one step
+  double energy_dissipated = 0.0;        // kinetic energy lost in collisions [J]
+  std::array<double, kDim> wall_impulse{};  // momentum the walls gave the particles [kg m s^-1]
+};
+
+class CollisionEngine {
+ public:
+  CollisionEngine(Particles& particles, const EngineSettings& settings,
+                  const plugin::CollisionModel& particle_particle,
+                  const plugin::CollisionModel& particle_wall);
+  ~CollisionEngine();
+  CollisionEngine(const CollisionEngine&) = delete;
+  CollisionEngine& operator=(const CollisionEngine&) = delete;
+
+  // Free flight with collisions from the current time t to t + dt. Throws RunError when the
+  // per-step guard trips or (with check_invariants) an invariant fails.
+  void advance(double dt);
+
+  double time() const { return time_; }
+  void set_time(double t) { time_ = t; }
+  const EngineCounters& counters() const { return counters_; }
+  const EngineSettings& settings() const { return settings_; }
+
+  // Throws RunError naming the first violation: a pair overlapping by more than 1e-9 of the sum of
+  // radii, a particle outside the box, a non-finite state.
+  void check_invariants() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  Particles& particles_;
+  EngineSettings settings_;
+  EngineCounters counters_;
+  double time_ = 0.0;
+};
+
+}  // namespace hsdpm

@@ -1,0 +1,31 @@
+// hsdpm/collisions/kinematics.hpp - when two spheres in free flight meet.
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+#include "hsdpm/particles/particles.hpp"
+
+namespace hsdpm {
+
+// Time s >= 0 until two spheres at relative position r = r_a - r_b and relative velocity
+// v = v_a - v_b are at distance sigma (the sum of their radii), or +infinity if they never are.
+// Uses the cancellation-free root (r^2 - sigma^2) / (-r.v + sqrt((r.v)^2 - v^2 (r^2 - sigma^2)))
+// (Bannerman et al. 2014); an overlapping pair that still approaches (r.v < 0) meets at once,
+// an overlapping pair that recedes never (PHYSICS.md 1.4 and 3.3).
+inline double pair_collision_time(const double* r, const double* v, double sigma) {
+  double b = 0.0, rr = 0.0, vv = 0.0;
+  for (int k = 0; k < kDim; ++k) {
+    b += r[k] * v[k];
+    rr += r[k] * r[k];
+    vv += v[k] * v[k];
+  }
+  if (b >= 0.0) return std::numeric_limits<double>::infinity();
+  const double gap = rr - sigma * sigma;
+  if (gap <= 0.0) return 0.0;
+  const double disc = b * b - vv * gap;
+  if (disc < 0.0) return std::numeric_limits<double>::infinity();
+  return gap / (-b + std::sqrt(disc));
+}
+
+}  // namespace hsdpm

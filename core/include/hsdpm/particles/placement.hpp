@@ -1,0 +1,36 @@
+// hsdpm/particles/placement.hpp - initial particle positions, sizes and velocities from a case.
+#pragma once
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "hsdpm/particles/particles.hpp"
+#include "hsdpm/plugin/models.hpp"
+
+namespace hsdpm {
+
+// Fills `particles` from the resolved case (particles.count, density, seed, placement,
+// initial_velocity; domain.width/height, periodic) with diameters sampled from `sizes`
+// (seed particles.seed, stream 0, index = particle index).
+//   random:  non-overlapping random loose packing in placement.region (default: the domain),
+//            largest particles first, each at a uniformly random free position; an impossible
+//            request (more than fit) is an InputError naming particles.count, never an endless loop;
+//   lattice: square or hexagonal rows from the region's bottom-left corner;
+//   file:    CSV whose header row names the columns x, y, d [m] (required) and vx, vy [m/s]
+//            (together) and omega [rad/s] (optional), in any order; one particle per row, blank
+//            lines and lines starting with '#' skipped. Diameters come from the file (`sizes` is
+//            not sampled); velocities too when it has vx, vy (initial_velocity.std must then be 0).
+//            The rows must number particles.count, lie inside the domain and not overlap.
+// Initial velocities: at rest, or Gaussian per component with std initial_velocity.std and the
+// net momentum removed. All randomness comes from hsdpm::sdk::CounterRng: the same seed gives the
+// same bed on every machine.
+void place_particles(const nlohmann::json& resolved_case, const plugin::SizeDistribution& sizes,
+                     Particles& particles);
+
+// Writes the particles in the format placement method "file" reads (header x,y,d,vx,vy,omega;
+// 17 significant digits, so reading it back gives the same doubles). Throws RunError if the file
+// cannot be written.
+void write_placement_csv(const Particles& particles, const std::filesystem::path& file);
+
+}  // namespace hsdpm

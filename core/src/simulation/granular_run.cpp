@@ -1,0 +1,287 @@
+// granular_run.cpp - the time loop of a granular-only run and its outputs (see granular_run.hpp).
+//
+// The order of one step is fixed in step() and nowhere else: 5. external forces (gravity kicks the
+// velocities, explicit first order as in the paper), 6. free flight with binary collisions (the
+// engine), 7. outputs at their intervals. Steps 1 to 4 of ARCHITECTURE.md need a gas phase.
+#include "hsdpm/simulation/granular_run.hpp"
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hsdpm/error.hpp"
+#include "hsdpm/io/atomic_file.hpp"
+#include "hsdpm/io/csv_writer.hpp"
+#include "hsdpm/io/progress.hpp"
+#include "hsdpm/particles/particles.hpp"
+#include "hsdpm/particles/placement.hpp"
+#include "hsdpm/plugin/models.hpp"
+#include "hsdpm/simulation/interrupt.hpp"
+#include "hsdpm/version.h"
+
+namespace hsdpm::simulation {
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+using Vec = std::array<double, kDim>;
+
+// The energy.csv columns (contract: ARCHITECTURE.md "a run directory").
+const std::vector<std::string> kEnergyColumns = {
+    "time", "kinetic_translational", "kinetic_rotational", "granular_temperature",
+    "collisions_particle_particle", "collisions_particle_wall"};
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// A closure of the case, created from its resolved slot {plugin, params} at a dotted path such as
+// "collisions.particle_particle". load_case has resolved and validated the slot already, against
+// the same registry; resolving it again gives the same model.
+template <class Model>
+Model make_closure(const config::LoadedCase& loaded, plugin::Registry& registry, hsdpm_kind kind,
+                   const std::string& path) {
+  std::string pointer = "/" + path;
+  for (char& c : pointer) c = c == '.' ? '/' : c;
+  const json& slot = loaded.resolved.at(json::json_pointer(pointer));
+  const plugin::ModelEntry entry =
+      registry.resolve(kind, slot.at("plugin").get<std::string>(), loaded.base_dir, path + ".plugin");
+  return Model(entry, slot.value("params", json::object()));
+}
+
+// The closures of a granular run.
+struct Closures {
+  plugin::SizeDistribution sizes;
+  plugin::CollisionModel particle_particle;
+  plugin::CollisionModel particle_wall;
+};
+
+// energy.csv: a row at every multiple of the interval (t = 0 first) and one at the time the run
+// stopped, if that is not a multiple.
+class EnergyOutput {
+ public:
+  EnergyOutput(const fs::path& file, double interval, double dt)
+      : csv_(file, kEnergyColumns), interval_(interval), tolerance_(1e-6 * dt) {}
+
+  // Writes a row if t reached the next multiple of the interval.
+  void at_step_end(double t, const Particles& p, const EngineCounters& c) {
+    if (t + tolerance_ < next_index_ * interval_) return;
+    write(t, p, c);
+    next_index_ = static_cast<uint64_t>(std::floor((t + tolerance_) / interval_)) + 1;
+  }
+  // The final row when the run ends between two multiples of the interval.
+  void at_end(double t, const Particles& p, const EngineCounters& c) {
+    if (csv_.rows() == 0 || t != last_time_) write(t, p, c);
+  }
+  double last_time() const { return last_time_; }
+
+ private:
+  void write(double t, const Particles& p, const EngineCounters& c) {
+    csv_.write_row({t, p.kinetic_energy_translational(), p.kinetic_energy_rotational(),
+                    p.granular_temperature(), c.collisions_particle_particle,
+                    c.collisions_particle_wall});
+    last_time_ = t;
+  }
+  io::CsvWriter csv_;
+  double interval_;
+  double tolerance_;  // [s]; output times are compared with step ends computed as k * dt
+  uint64_t next_index_ = 0;
+  double last_time_ = 0.0;
+};
+
+// What the loop needs from the case.
+struct LoopSettings {
+  double dt = 0.0;     // time.step [s]
+  double end = 0.0;    // time.end [s]
+  Vec gravity{};       // [m s^-2]
+};
+
+// The state of a run that summary.json reports.
+struct RunState {
+  uint64_t steps = 0;
+  double engine_seconds = 0.0;  // wall time inside CollisionEngine::advance [s]
+  Clock::time_point started = Clock::now();
+};
+
+// 5. External forces: v += g dt for every particle (explicit first order; PHYSICS.md 1.5).
+void kick(Particles& particles, const Vec& gravity, double dt) {
+  for (int k = 0; k < kDim; ++k) {
+    const double dv = gravity[k] * dt;
+    for (double& v : particles.v[k]) v += dv;
+  }
+}
+
+// One time step of a granular-only run, in the order of ARCHITECTURE.md "One time step".
+void step(Particles& particles, CollisionEngine& engine, const Vec& gravity, double dt,
+          std::optional<EnergyOutput>& energy, RunState& state) {
+  kick(particles, gravity, dt);                           // 5. external forces (gravity)
+  const auto engine_start = Clock::now();
+  engine.advance(dt);                                     // 6. free flight with collisions
+  state.engine_seconds += seconds_since(engine_start);
+  ++state.steps;
+  if (energy) energy->at_step_end(engine.time(), particles, engine.counters());  // 7. outputs
+}
+
+// Steps from t = 0 to settings.end; step k ends at exactly k dt (the last one at end, shorter if
+// end is no multiple of dt), so times do not drift by summing dt. Returns false when a signal
+// stopped the loop (at the end of the step in progress; before the first step if it came earlier).
+bool time_loop(Particles& particles, CollisionEngine& engine, const LoopSettings& settings,
+               std::optional<EnergyOutput>& energy, io::Progress* progress, RunState& state) {
+  const auto n_steps = static_cast<uint64_t>(std::ceil(settings.end / settings.dt * (1 - 1e-12)));
+  for (uint64_t k = state.steps + 1; k <= n_steps; ++k) {
+    if (InterruptGuard::requested()) return false;
+    const double t_end = k == n_steps ? settings.end : static_cast<double>(k) * settings.dt;
+    step(particles, engine, settings.gravity, t_end - engine.time(), energy, state);
+    const EngineCounters& c = engine.counters();
+    if (progress != nullptr)
+      progress->update(engine.time(), state.steps, c.collisions_particle_particle + c.collisions_particle_wall);
+  }
+  return true;
+}
+
+json summary_json(const std::string& status, const json& resolved, const Particles& particles,
+                  const CollisionEngine& engine, const RunState& state) {
+  const EngineCounters& c = engine.counters();
+  const uint64_t collisions = c.collisions_particle_particle + c.collisions_particle_wall;
+  const double engine_s = state.engine_seconds;
+  const auto per_engine_second = [&](double n) { return engine_s > 0 ? n / engine_s : 0.0; };
+  return {
+      {"status", status},
+      {"simulated_time", engine.time()},
+      {"end_time", resolved["time"]["end"]},
+      {"steps", state.steps},
+      {"wall_seconds", seconds_since(state.started)},
+      {"engine_seconds", engine_s},
+      {"collisions", collisions},
+      {"collisions_per_second", per_engine_second(static_cast<double>(collisions))},
+      {"collisions_particle_particle", c.collisions_particle_particle},
+      {"collisions_particle_wall", c.collisions_particle_wall},
+      {"events_per_second", per_engine_second(static_cast<double>(c.events_scheduled))},
+      {"tc_elastic", c.tc_elastic},
+      {"tc_fraction", collisions > 0 ? static_cast<double>(c.tc_elastic) / static_cast<double>(collisions) : 0.0},
+      {"max_collisions_per_particle_step", c.max_collisions_per_particle_step},
+      {"neighbor_rebuilds", c.neighbor_rebuilds},
+      {"energy_dissipated", c.energy_dissipated},
+      {"particles", particles.size()},
+      {"hsdpm_version", HSDPM_VERSION_STRING},
+  };
+}
+
+void write_summary(const fs::path& out_dir, const json& summary) {
+  io::write_file_atomically(out_dir / "summary.json", summary.dump(2) + "\n");
+}
+
+bool writes_csv(const json& resolved) {
+  for (const auto& f : resolved["output"]["formats"])
+    if (f == "csv") return true;
+  return false;
+}
+
+// "energy.csv (t = 0 to 0.0123 s) and summary.json" for messages.
+std::string saved_text(const std::optional<EnergyOutput>& energy) {
+  if (!energy) return "summary.json";
+  char range[96];
+  std::snprintf(range, sizeof(range), "energy.csv (t = 0 to %.6g s) and summary.json", energy->last_time());
+  return range;
+}
+
+}  // namespace
+
+EngineSettings engine_settings(const json& resolved_case) {
+  const json& domain = resolved_case.at("domain");
+  const json& collisions = resolved_case.at("collisions");
+  EngineSettings s;
+  s.box = {domain.at("width").get<double>(), domain.at("height").get<double>()};
+  const json periodic = domain.value("periodic", json::array({false, false}));
+  for (int k = 0; k < kDim; ++k) s.periodic[k] = periodic.at(k).get<bool>();
+  const json skin = collisions.value("neighbor_skin", json());
+  s.skin = skin.is_number() ? skin.get<double>() : -1.0;
+  s.contact_duration = collisions.value("contact_duration", 1e-5);
+  s.max_collisions_per_particle_step = collisions.value("max_collisions_per_particle_step", uint64_t{10000});
+  s.check_invariants = collisions.value("check_invariants", false);
+#ifndef NDEBUG
+  s.check_invariants = true;  // debug builds always check
+#endif
+  return s;
+}
+
+RunOutcome run_granular(const config::LoadedCase& loaded, plugin::Registry& registry,
+                        const RunOptions& options) {
+  const json& resolved = loaded.resolved;
+  if (!resolved.value("gas", json()).is_null())
+    throw InputError("gas: run_granular takes a case with \"gas\": null");
+  // From here on a signal only sets a flag (also during placement): the loop sees it before its
+  // next step, and the run ends with summary.json "interrupted".
+  const InterruptGuard interrupts;
+  RunState state;
+  fs::create_directories(options.out_dir);
+  fs::remove(options.out_dir / "summary.json");  // a stale summary must not outlive a new run
+
+  Closures closures{
+      make_closure<plugin::SizeDistribution>(loaded, registry, HSDPM_KIND_SIZE_DISTRIBUTION,
+                                             "particles.size_distribution"),
+      make_closure<plugin::CollisionModel>(loaded, registry, HSDPM_KIND_COLLISION,
+                                           "collisions.particle_particle"),
+      make_closure<plugin::CollisionModel>(loaded, registry, HSDPM_KIND_COLLISION,
+                                           "collisions.particle_wall")};
+  Particles particles;
+  place_particles(resolved, closures.sizes, particles);
+
+  LoopSettings settings;
+  settings.dt = resolved["time"]["step"].get<double>();
+  settings.end = resolved["time"]["end"].get<double>();
+  for (int k = 0; k < kDim; ++k) settings.gravity[k] = resolved["gravity"][k].get<double>();
+
+  CollisionEngine engine(particles, engine_settings(resolved), closures.particle_particle,
+                         closures.particle_wall);
+  std::optional<EnergyOutput> energy;
+  std::optional<io::Progress> progress;
+  if (options.progress) progress.emplace(io::Progress::on_stderr(settings.end));
+  try {
+    if (writes_csv(resolved)) {
+      energy.emplace(options.out_dir / "energy.csv", resolved["output"]["energy_interval"].get<double>(),
+                     settings.dt);
+      energy->at_step_end(0.0, particles, engine.counters());
+    }
+    const bool completed = time_loop(particles, engine, settings, energy, progress ? &*progress : nullptr, state);
+    const int signal = InterruptGuard::signal_number();
+    if (energy) energy->at_end(engine.time(), particles, engine.counters());
+    const EngineCounters& c = engine.counters();
+    if (progress) progress->finish(engine.time(), state.steps, c.collisions_particle_particle + c.collisions_particle_wall);
+
+    RunOutcome outcome;
+    outcome.status = completed ? "completed" : "interrupted";
+    outcome.signal = completed ? 0 : signal;
+    outcome.summary = summary_json(outcome.status, resolved, particles, engine, state);
+    if (!completed) {
+      outcome.summary["message"] = std::string("interrupted by ") + InterruptGuard::signal_name(signal) +
+                                   (state.steps == 0 ? std::string(" before the first step")
+                                                     : " at the end of step " + std::to_string(state.steps));
+    }
+    write_summary(options.out_dir, outcome.summary);
+    return outcome;
+  } catch (const RunError& e) {
+    json summary = summary_json("failed", resolved, particles, engine, state);
+    summary["message"] = e.what();
+    write_summary(options.out_dir, summary);
+    char where[64];
+    std::snprintf(where, sizeof(where), "%.6g", engine.time());
+    throw RunError(std::string(e.what()) + " (in step " + std::to_string(state.steps + 1) + ", after t = " +
+                   where + " s; saved " + saved_text(energy) + " with status \"failed\" in " +
+                   options.out_dir.string() + ")");
+  } catch (const std::exception& e) {
+    json summary = summary_json("failed", resolved, particles, engine, state);
+    summary["message"] = e.what();
+    write_summary(options.out_dir, summary);
+    throw;
+  }
+}
+
+}  // namespace hsdpm::simulation

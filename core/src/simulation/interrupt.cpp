@@ -1,0 +1,43 @@
+// interrupt.cpp - a signal handler that only sets a flag (see interrupt.hpp).
+#include "hsdpm/simulation/interrupt.hpp"
+
+namespace hsdpm::simulation {
+
+namespace {
+
+// Written by the handler, read by the loop: the only type the C++ standard promises is safe here.
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void on_signal(int signal_number) { g_signal = signal_number; }
+
+}  // namespace
+
+InterruptGuard::InterruptGuard() {
+  g_signal = 0;
+  struct sigaction action {};
+  action.sa_handler = on_signal;
+  sigemptyset(&action.sa_mask);
+  // A second signal is not caught (it ends the process); interrupted system calls resume.
+  action.sa_flags = SA_RESETHAND | SA_RESTART;
+  sigaction(SIGINT, &action, &old_int_);
+  sigaction(SIGTERM, &action, &old_term_);
+}
+
+InterruptGuard::~InterruptGuard() {
+  sigaction(SIGINT, &old_int_, nullptr);
+  sigaction(SIGTERM, &old_term_, nullptr);
+}
+
+bool InterruptGuard::requested() { return g_signal != 0; }
+
+int InterruptGuard::signal_number() { return static_cast<int>(g_signal); }
+
+const char* InterruptGuard::signal_name(int signal_number) {
+  switch (signal_number) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    default: return "a signal";
+  }
+}
+
+}  // namespace hsdpm::simulation

@@ -1,0 +1,260 @@
+// `hsdpm run` on granular-only cases end to end: a run completes with exit 0 and writes the run
+// directory's contract files (energy.csv with its exact header and a row per interval, summary.json
+// with its keys), --end-time and --resume behave as documented, and SIGINT/SIGTERM stop a run
+// cleanly (exit 1, summary.json "interrupted", energy.csv of complete rows), because scripts and
+// users rely on these files and exit codes (ARCHITECTURE.md, "Contract: a run directory").
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+const char* const kEnergyHeader =
+    "time,kinetic_translational,kinetic_rotational,granular_temperature,"
+    "collisions_particle_particle,collisions_particle_wall";
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<double> fields_of(const std::string& line) {
+  std::vector<double> fields;
+  std::istringstream in(line);
+  for (std::string cell; std::getline(in, cell, ',');) fields.push_back(std::stod(cell));
+  return fields;
+}
+
+// 200 particles of 4 mm poured into a 0.15 m x 0.2 m box, e = 0.9, mu = 0.3: collisions from the
+// first steps on (the random loose packing touches the floor), small enough to run in a second.
+json small_case(double end) {
+  json c = json::parse(R"({
+    "name": "run_test",
+    "domain": {"width": 0.15, "height": 0.2},
+    "time": {"step": 1e-4},
+    "particles": {"count": 200, "density": 2700, "seed": 3,
+                  "size_distribution": {"plugin": "uniform", "params": {"diameter": 0.004}},
+                  "initial_velocity": {"std": 0.1}},
+    "collisions": {
+      "particle_particle": {"plugin": "wang_mason", "params": {"restitution": 0.9, "friction": 0.3}},
+      "particle_wall": {"plugin": "wang_mason", "params": {"restitution": 0.9, "friction": 0.3}}
+    },
+    "gas": null,
+    "output": {"energy_interval": 0.01, "formats": ["csv"]}
+  })");
+  c["time"]["end"] = end;
+  return c;
+}
+
+}  // namespace
+
+// A scratch folder per test with the case file in it; removed afterwards.
+class RunTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("hsdpm_run_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  fs::path write_case(const json& c) {
+    const fs::path file = dir_ / "case.json";
+    std::ofstream(file) << c.dump(2);
+    return file;
+  }
+
+  // Runs hsdpm to completion; returns its exit status (-1: it did not exit normally).
+  int hsdpm(const std::string& args) {
+    const std::string command = std::string("'") + HSDPM_EXE + "' " + args + " > '" + (dir_ / "stdout").string() +
+                                "' 2> '" + (dir_ / "stderr").string() + "'";
+    const int raw = std::system(command.c_str());
+    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  }
+  std::string out() const { return slurp(dir_ / "stdout"); }
+  std::string err() const { return slurp(dir_ / "stderr"); }
+
+  fs::path dir_;
+};
+
+namespace {
+
+// Every line of energy.csv after the header: six numbers, times increasing, counts not decreasing.
+std::vector<std::vector<double>> energy_rows(const fs::path& file) {
+  const std::string text = slurp(file);
+  EXPECT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n') << "the last row is complete";
+  const auto lines = lines_of(text);
+  EXPECT_FALSE(lines.empty());
+  if (lines.empty()) return {};
+  EXPECT_EQ(lines[0], kEnergyHeader);
+  std::vector<std::vector<double>> rows;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    rows.push_back(fields_of(lines[i]));
+    EXPECT_EQ(rows.back().size(), 6u) << "row " << i << ": " << lines[i];
+    if (i > 1 && rows.back().size() == 6 && rows[rows.size() - 2].size() == 6) {
+      EXPECT_GT(rows.back()[0], rows[rows.size() - 2][0]) << "time increases";
+      EXPECT_GE(rows.back()[4], rows[rows.size() - 2][4]) << "counts are cumulative";
+      EXPECT_GE(rows.back()[5], rows[rows.size() - 2][5]) << "counts are cumulative";
+    }
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST_F(RunTest, GranularRunWritesEnergyAndSummary) {
+  const fs::path out_dir = dir_ / "out";
+  ASSERT_EQ(hsdpm("run '" + write_case(small_case(0.05)).string() + "' --out '" + out_dir.string() + "'"), 0)
+      << err();
+  EXPECT_NE(out().find("completed"), std::string::npos) << out();
+  EXPECT_TRUE(fs::exists(out_dir / "case.resolved.json"));
+  EXPECT_FALSE(fs::exists(out_dir / "summary.json.tmp")) << "the atomic write renamed its temporary";
+
+  // Rows at t = 0, 0.01, ..., 0.05; the tolerance covers step ends computed as k dt (a few ulp).
+  const auto rows = energy_rows(out_dir / "energy.csv");
+  ASSERT_EQ(rows.size(), 6u);
+  for (size_t i = 0; i < rows.size(); ++i) EXPECT_NEAR(rows[i][0], 0.01 * static_cast<double>(i), 1e-12);
+  EXPECT_GT(rows[0][1], 0.0) << "initial_velocity.std = 0.1 m/s gives kinetic energy at t = 0";
+  EXPECT_EQ(rows[0][4] + rows[0][5], 0.0) << "no collisions before the first step";
+
+  const json s = json::parse(slurp(out_dir / "summary.json"));
+  for (const char* key : {"status", "simulated_time", "steps", "wall_seconds", "collisions",
+                          "collisions_per_second", "collisions_particle_particle", "collisions_particle_wall",
+                          "events_per_second", "tc_fraction", "max_collisions_per_particle_step",
+                          "neighbor_rebuilds", "particles", "hsdpm_version"})
+    EXPECT_TRUE(s.contains(key)) << key << " missing in " << s.dump();
+  EXPECT_EQ(s["status"], "completed");
+  EXPECT_NEAR(s["simulated_time"].get<double>(), 0.05, 1e-12);
+  EXPECT_EQ(s["steps"], 500);
+  EXPECT_EQ(s["particles"], 200);
+  EXPECT_GT(s["collisions"].get<uint64_t>(), 0u);
+  EXPECT_EQ(s["collisions"].get<uint64_t>(),
+            s["collisions_particle_particle"].get<uint64_t>() + s["collisions_particle_wall"].get<uint64_t>());
+  EXPECT_EQ(rows.back()[4], s["collisions_particle_particle"].get<double>()) << "the last row is the final state";
+  EXPECT_EQ(rows.back()[5], s["collisions_particle_wall"].get<double>());
+  EXPECT_GE(s["tc_fraction"].get<double>(), 0.0);
+  EXPECT_LE(s["tc_fraction"].get<double>(), 1.0);
+}
+
+TEST_F(RunTest, EndTimeOverridesTheCase) {
+  const fs::path out_dir = dir_ / "out";
+  ASSERT_EQ(hsdpm("run '" + write_case(small_case(0.05)).string() + "' --out '" + out_dir.string() +
+                  "' --end-time 0.02"),
+            0)
+      << err();
+  const json s = json::parse(slurp(out_dir / "summary.json"));
+  EXPECT_NEAR(s["simulated_time"].get<double>(), 0.02, 1e-12);
+  EXPECT_EQ(s["steps"], 200);
+  EXPECT_EQ(energy_rows(out_dir / "energy.csv").size(), 3u) << "t = 0, 0.01, 0.02";
+  const json resolved = json::parse(slurp(out_dir / "case.resolved.json"));
+  EXPECT_EQ(resolved["time"]["end"], 0.02) << "case.resolved.json records the time actually run";
+}
+
+TEST_F(RunTest, EndTimeBetweenOutputsGetsAFinalRow) {
+  const fs::path out_dir = dir_ / "out";
+  ASSERT_EQ(hsdpm("run '" + write_case(small_case(0.025)).string() + "' --out '" + out_dir.string() + "'"), 0)
+      << err();
+  const auto rows = energy_rows(out_dir / "energy.csv");
+  ASSERT_EQ(rows.size(), 4u) << "t = 0, 0.01, 0.02 and the end 0.025";
+  EXPECT_NEAR(rows.back()[0], 0.025, 1e-12);
+}
+
+TEST_F(RunTest, ResumeIsNotImplementedYet) {
+  EXPECT_EQ(hsdpm("run '" + write_case(small_case(0.01)).string() + "' --out '" + (dir_ / "out").string() +
+                  "' --resume"),
+            2);
+  EXPECT_NE(err().find("--resume: checkpoints are not implemented yet"), std::string::npos) << err();
+}
+
+// A failure while running (here the engine's per-step guard, set so low that the settling bed
+// trips it) is exit 1 with summary.json status "failed" and a message saying what was saved.
+TEST_F(RunTest, AFailureWhileRunningIsSavedAsFailed) {
+  const fs::path out_dir = dir_ / "out";
+  EXPECT_EQ(hsdpm("run '" + write_case(small_case(1.0)).string() + "' --out '" + out_dir.string() +
+                  "' --set collisions.max_collisions_per_particle_step=1"),
+            1)
+      << err();
+  EXPECT_NE(err().find("summary.json"), std::string::npos) << err();
+  const json s = json::parse(slurp(out_dir / "summary.json"));
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_FALSE(s.value("message", std::string()).empty());
+  EXPECT_LT(s["simulated_time"].get<double>(), 1.0);
+  energy_rows(out_dir / "energy.csv");  // complete rows up to the failure
+}
+
+// SIGINT and SIGTERM: the run stops at the end of the step in progress, saves what it has and exits 1.
+TEST_F(RunTest, SignalStopsTheRunCleanly) {
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig == SIGINT ? "SIGINT" : "SIGTERM");
+    const fs::path out_dir = dir_ / ("out_" + std::to_string(sig));
+    const std::string case_file = write_case(small_case(1000.0)).string();
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      std::freopen((dir_ / "stdout").c_str(), "w", stdout);
+      std::freopen((dir_ / "stderr").c_str(), "w", stderr);
+      ::execl(HSDPM_EXE, HSDPM_EXE, "run", case_file.c_str(), "--out", out_dir.c_str(), static_cast<char*>(nullptr));
+      std::_Exit(127);
+    }
+    // The signal handler is in place before energy.csv exists; let the loop run ~0.5 s after that.
+    const auto started = std::chrono::steady_clock::now();
+    while (!fs::exists(out_dir / "energy.csv") && std::chrono::steady_clock::now() - started < std::chrono::seconds(60))
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    ASSERT_EQ(::kill(pid, sig), 0);
+
+    int raw = 0;
+    pid_t done = 0;
+    const auto signalled = std::chrono::steady_clock::now();
+    while ((done = ::waitpid(pid, &raw, WNOHANG)) == 0 &&
+           std::chrono::steady_clock::now() - signalled < std::chrono::seconds(60))
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (done == 0) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &raw, 0);
+      FAIL() << "hsdpm did not stop within 60 s of the signal";
+    }
+    ASSERT_TRUE(WIFEXITED(raw)) << "hsdpm was killed by the signal instead of stopping cleanly";
+    EXPECT_EQ(WEXITSTATUS(raw), 1) << err();
+    EXPECT_NE(err().find("interrupted"), std::string::npos) << err();
+    EXPECT_NE(err().find("summary.json"), std::string::npos) << "the message says what was saved: " << err();
+
+    const json s = json::parse(slurp(out_dir / "summary.json"));
+    EXPECT_EQ(s["status"], "interrupted");
+    EXPECT_LT(s["simulated_time"].get<double>(), 1000.0);
+    EXPECT_GT(s["steps"].get<uint64_t>(), 0u);
+    const auto rows = energy_rows(out_dir / "energy.csv");
+    ASSERT_FALSE(rows.empty());
+    EXPECT_DOUBLE_EQ(rows.back()[0], s["simulated_time"].get<double>()) << "a final row at the time it stopped";
+  }
+}

@@ -1,0 +1,210 @@
+// The event-driven collision engine against exact and statistical references: binary collisions
+// and wall bounces move particles exactly to the collision time (closed-form positions to 1e-12),
+// the collision time agrees with a brute-force root search, an elastic frictionless gas conserves
+// energy and momentum over a million collisions and relaxes to the 2D Maxwell-Boltzmann speed
+// distribution, and pairs across a periodic side collide. The poured bed is in test_engine_pour.cpp.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "hsdpm/collisions/engine.hpp"
+#include "hsdpm/collisions/kinematics.hpp"
+#include "hsdpm/error.hpp"
+#include "hsdpm/plugin/registry.hpp"
+#include "hsdpm/sdk/random.hpp"
+#include "engine_bed.hpp"
+
+namespace {
+
+using namespace engine_test;
+
+const json kElastic = {{"restitution", 1.0}};
+
+}  // namespace
+
+TEST(Engine, HeadOnPairMovesExactlyToTheCollisionAndSwapsVelocities) {
+  // Equal spheres, e = 1, closing at 2 m/s across a 6 mm gap: contact at t = 3 ms, then they
+  // recede with exchanged velocities. Positions after 10 ms in closed form; 1e-12 m is a few ulp
+  // of the coordinates.
+  Bed s(0.15, 0.5, "frictionless", kElastic);
+  s.add(0.05, 0.2, 1.0, 0.0, 0.004);
+  s.add(0.06, 0.2, -1.0, 0.0, 0.004);
+  auto& engine = s.start();
+  engine.advance(0.01);
+  EXPECT_NEAR(s.p.r[0][0], 0.05 + 0.003 - 0.007, 1e-12);
+  EXPECT_NEAR(s.p.r[0][1], 0.06 - 0.003 + 0.007, 1e-12);
+  EXPECT_DOUBLE_EQ(s.p.v[0][0], -1.0);
+  EXPECT_DOUBLE_EQ(s.p.v[0][1], 1.0);
+  EXPECT_EQ(engine.counters().collisions_particle_particle, 1u);
+  EXPECT_EQ(engine.counters().collisions_particle_wall, 0u);
+  EXPECT_DOUBLE_EQ(engine.time(), 0.01);
+}
+
+TEST(Engine, UnequalInelasticPairConservesMomentumAndLosesTheClosedFormEnergy) {
+  // Head-on, e = 0.8, masses 1 : 8 (diameters 2 : 4 mm): dE = -(1 - e^2) mu_red v_rel^2 / 2.
+  Bed s(0.15, 0.5, "frictionless", {{"restitution", 0.8}});
+  s.add(0.05, 0.2, 2.0, 0.0, 0.002);
+  s.add(0.06, 0.2, -0.5, 0.0, 0.004);
+  auto& engine = s.start();
+  const double e0 = s.kinetic();
+  const auto p0 = s.p.momentum();
+  engine.advance(0.01);
+  const double m1 = s.p.mass[0], m2 = s.p.mass[1];
+  const double expected_loss = 0.5 * (1 - 0.64) * (m1 * m2 / (m1 + m2)) * 2.5 * 2.5;
+  EXPECT_NEAR((e0 - s.kinetic()) / expected_loss, 1.0, 1e-12);
+  EXPECT_NEAR(engine.counters().energy_dissipated / expected_loss, 1.0, 1e-12);
+  EXPECT_NEAR(s.p.momentum()[0], p0[0], 1e-15 * std::abs(p0[0]) + 1e-18);
+  EXPECT_NEAR(s.p.v[0][1] - s.p.v[0][0], 0.8 * 2.5, 1e-12) << "relative velocity reversed times e";
+}
+
+TEST(Engine, WallBounceIsExactAndRecordsTheWallImpulse) {
+  // A 4 mm sphere whose surface is 10 mm from the left wall, at -2 m/s: contact after 5 ms, then
+  // 5 ms at 1 m/s after the rebound at e = 0.5.
+  Bed s(0.15, 0.5, "frictionless", {{"restitution", 0.5}});
+  s.add(0.012, 0.2, -2.0, 0.0, 0.004);
+  auto& engine = s.start();
+  engine.advance(0.01);
+  EXPECT_NEAR(s.p.r[0][0], 0.002 + 1.0 * 0.005, 1e-12);
+  EXPECT_DOUBLE_EQ(s.p.v[0][0], 1.0);
+  EXPECT_EQ(engine.counters().collisions_particle_wall, 1u);
+  EXPECT_NEAR(engine.counters().wall_impulse[0], 3.0 * s.p.mass[0], 1e-15);
+}
+
+TEST(Engine, CollisionTimeAgreesWithABruteForceRootSearch) {
+  // Bisection on |r + v s|^2 = sigma^2 between 0 and the closest approach, for random pairs that
+  // meet; relative agreement 1e-12 (the bisection runs to machine precision).
+  hsdpm::sdk::CounterRng rng(42, 0, 0);
+  int met = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const double sigma = 1e-3 + 4e-3 * rng.uniform();
+    double r[2] = {(rng.uniform() - 0.5) * 0.05, (rng.uniform() - 0.5) * 0.05};
+    const double rr = r[0] * r[0] + r[1] * r[1];
+    if (rr <= sigma * sigma) continue;
+    double v[2] = {(rng.uniform() - 0.5) * 4, (rng.uniform() - 0.5) * 4};
+    const double t = hsdpm::pair_collision_time(r, v, sigma);
+    const double vv = v[0] * v[0] + v[1] * v[1];
+    const double s_closest = -(r[0] * v[0] + r[1] * v[1]) / vv;
+    const auto f = [&](double s) {
+      const double x = r[0] + v[0] * s, y = r[1] + v[1] * s;
+      return x * x + y * y - sigma * sigma;
+    };
+    if (s_closest <= 0.0 || f(s_closest) > 0.0) {
+      EXPECT_TRUE(std::isinf(t)) << "trial " << trial;
+      continue;
+    }
+    double lo = 0.0, hi = s_closest;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (f(mid) > 0.0 ? lo : hi) = mid;
+    }
+    EXPECT_NEAR(t / (0.5 * (lo + hi)), 1.0, 1e-12) << "trial " << trial;
+    ++met;
+  }
+  EXPECT_GT(met, 1000);
+  // Overlap rule: overlapping and approaching meet at once; overlapping and receding never.
+  const double r_in[2] = {0.0039, 0.0}, approach[2] = {-1.0, 0.0}, recede[2] = {1.0, 0.0};
+  EXPECT_EQ(hsdpm::pair_collision_time(r_in, approach, 0.004), 0.0);
+  EXPECT_TRUE(std::isinf(hsdpm::pair_collision_time(r_in, recede, 0.004)));
+}
+
+TEST(Engine, PairAcrossAPeriodicSideCollides) {
+  // Periodic in x: spheres at x = 5 mm (moving left) and x = W - 5 mm (moving right) are 10 mm
+  // apart across the side and meet there after 3 ms, with the positions of a head-on collision.
+  Bed s(0.15, 0.5, "frictionless", kElastic);
+  s.settings.periodic = {true, false};
+  s.add(0.005, 0.2, -1.0, 0.0, 0.004);
+  s.add(0.145, 0.2, 1.0, 0.0, 0.004);
+  auto& engine = s.start();
+  for (int step = 0; step < 10; ++step) engine.advance(0.001);  // contact after (10 - 4) / 2 mm/ms = 3 ms
+  EXPECT_EQ(engine.counters().collisions_particle_particle, 1u);
+  EXPECT_DOUBLE_EQ(s.p.v[0][0], 1.0);
+  EXPECT_DOUBLE_EQ(s.p.v[0][1], -1.0);
+  EXPECT_NEAR(s.p.r[0][0], 0.005 - 0.003 + 0.007, 1e-12);
+  EXPECT_NEAR(s.p.r[0][1], 0.145 + 0.003 - 0.007, 1e-12);
+  // A lone particle crossing the side reappears on the other one.
+  Bed lone(0.15, 0.5, "frictionless", kElastic);
+  lone.settings.periodic = {true, false};
+  lone.add(0.001, 0.2, -1.0, 0.0, 0.004);
+  auto& lone_engine = lone.start();
+  for (int step = 0; step < 10; ++step) lone_engine.advance(0.001);
+  EXPECT_NEAR(lone.p.r[0][0], 0.15 - 0.009, 1e-12);
+}
+
+TEST(Engine, InvariantCheckerReportsOverlaps) {
+  Bed s(0.15, 0.5, "frictionless", kElastic);
+  s.add(0.05, 0.2, 0.0, 0.0, 0.004);
+  s.add(0.0539, 0.2, 0.0, 0.0, 0.004);
+  auto& engine = s.start();
+  try {
+    engine.check_invariants();
+    FAIL() << "an overlap of 2.5% went unnoticed";
+  } catch (const hsdpm::RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("particles 0 and 1 overlap"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Engine, ElasticGasConservesEnergyAndRelaxesToMaxwellBoltzmann) {
+  // 2025 frictionless elastic disks (d = 1 mm) at area fraction 0.3, periodic both ways, all with
+  // speed 1 m/s in random directions (far from equilibrium). Over >= 1e6 collisions: kinetic
+  // energy conserved to 1e-9 relative (round-off of ~1e6 collisions, each exact to ~1e-16, is
+  // ~1e-13), momentum to round-off; the speed distribution is the 2D Maxwell-Boltzmann
+  // F(s) = 1 - exp(-s^2 / (2 T)), T = <|v|^2> / 2: Kolmogorov-Smirnov at significance 0.01,
+  // D < 1.63 / sqrt(N). (Speeds of one snapshot are nearly independent for N >> 1.)
+  const int side = 45;
+  const double d = 1e-3;
+  const double area = side * side * M_PI * d * d / 4 / 0.3;
+  const double width = std::sqrt(area);
+  Bed s(width, width, "frictionless", kElastic);
+  s.settings.periodic = {true, true};
+  hsdpm::sdk::CounterRng rng(7, 0, 0);
+  const double spacing = width / side;
+  for (int j = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i) {
+      const double angle = 2 * M_PI * rng.uniform();
+      s.add((i + 0.5) * spacing, (j + 0.5) * spacing, std::cos(angle), std::sin(angle), d);
+    }
+  // Remove the net momentum so that the gas is at rest as a whole.
+  auto p0 = s.p.momentum();
+  for (size_t i = 0; i < s.p.size(); ++i)
+    for (int k = 0; k < 2; ++k) s.p.v[k][i] -= p0[k] / (s.p.mass[i] * s.p.size());
+  p0 = s.p.momentum();
+  auto& engine = s.start();
+  // The invariants are checked at the end only: every step would cost more than the collisions.
+  s.settings.check_invariants = false;
+  CollisionEngine fast(s.p, s.settings, *s.pp, *s.pw);
+  const double e0 = s.kinetic();
+  const auto start = std::chrono::steady_clock::now();
+  while (fast.counters().collisions_particle_particle < 1000000) fast.advance(5e-5);
+  engine.check_invariants();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  RecordProperty("collisions_per_second",
+                 std::to_string(fast.counters().collisions_particle_particle / seconds));
+  RecordProperty("steps", std::to_string(fast.counters().steps));
+  EXPECT_NEAR(s.kinetic() / e0, 1.0, 1e-9);
+  const double m_total = s.p.mass[0] * s.p.size();
+  for (int k = 0; k < 2; ++k) EXPECT_NEAR(s.p.momentum()[k], p0[k], 1e-12 * m_total);
+  EXPECT_EQ(fast.counters().collisions_particle_wall, 0u);
+
+  std::vector<double> speeds;
+  double v2 = 0.0;
+  for (size_t i = 0; i < s.p.size(); ++i) {
+    const double sq = s.p.v[0][i] * s.p.v[0][i] + s.p.v[1][i] * s.p.v[1][i];
+    speeds.push_back(std::sqrt(sq));
+    v2 += sq;
+  }
+  const double temperature = v2 / speeds.size() / 2;
+  std::sort(speeds.begin(), speeds.end());
+  double ks = 0.0;
+  for (size_t i = 0; i < speeds.size(); ++i) {
+    const double f = 1.0 - std::exp(-speeds[i] * speeds[i] / (2 * temperature));
+    ks = std::max({ks, std::abs(f - double(i) / speeds.size()), std::abs(f - double(i + 1) / speeds.size())});
+  }
+  EXPECT_LT(ks, 1.63 / std::sqrt(double(speeds.size()))) << "not Maxwell-Boltzmann";
+  // ... and it is far from the initial single-speed state (where D would be ~0.6).
+  EXPECT_GT(speeds.back() / speeds.front(), 10.0);
+}
