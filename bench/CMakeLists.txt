@@ -5,3 +5,8 @@ target_link_libraries(bench_plugin_calls PRIVATE hsdpm_core benchmark::benchmark
 target_compile_definitions(bench_plugin_calls PRIVATE HSDPM_BENCH_PLUGIN_DIR="${HSDPM_PLUGIN_BUILD_DIR}")
 get_property(hsdpm_all_plugins GLOBAL PROPERTY HSDPM_PLUGIN_TARGETS)
 add_dependencies(bench_plugin_calls ${hsdpm_all_plugins})
+
+add_executable(bench_engine engine_bench.cpp)
+target_link_libraries(bench_engine PRIVATE hsdpm_core benchmark::benchmark benchmark::benchmark_main)
+target_compile_definitions(bench_engine PRIVATE HSDPM_BENCH_PLUGIN_DIR="${HSDPM_PLUGIN_BUILD_DIR}")
+add_dependencies(bench_engine ${hsdpm_all_plugins})

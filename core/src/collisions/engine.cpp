@@ -614,9 +614,42 @@ CollisionEngine::CollisionEngine(Particles& particles, const EngineSettings& set
 CollisionEngine::~CollisionEngine() = default;
 
 void CollisionEngine::advance(double dt) {
+  if (!settings_.check_invariants) {
+    impl_->advance(dt, time_);
+    time_ += dt;
+    return;
+  }
+  // The books of the step: nothing but collisions changes velocities inside it, so the kinetic
+  // energy lost equals what the collisions dissipated and the momentum gained equals the walls'
+  // impulse. Tolerances: round-off of the sums over all particles (1e-9 of the totals).
+  const double energy_before = particles_.kinetic_energy_translational() + particles_.kinetic_energy_rotational();
+  const auto momentum_before = particles_.momentum();
+  const EngineCounters counters_before = counters_;
   impl_->advance(dt, time_);
   time_ += dt;
-  if (settings_.check_invariants) check_invariants();
+  check_invariants();
+  const double energy_after = particles_.kinetic_energy_translational() + particles_.kinetic_energy_rotational();
+  const double dissipated = counters_.energy_dissipated - counters_before.energy_dissipated;
+  if (std::abs(energy_before - energy_after - dissipated) > 1e-9 * std::max(energy_before, 1e-300)) {
+    std::ostringstream msg;
+    msg << "invariant: the kinetic energy changed by " << energy_after - energy_before << " J in the step ending at t = "
+        << time_ << " s, but the collisions dissipated " << dissipated << " J";
+    throw RunError(msg.str());
+  }
+  const auto momentum_after = particles_.momentum();
+  double scale = 0.0;
+  for (size_t i = 0; i < particles_.size(); ++i)
+    for (int k = 0; k < kDim; ++k) scale += particles_.mass[i] * std::abs(particles_.v[k][i]);
+  for (int k = 0; k < kDim; ++k) {
+    const double gained = momentum_after[k] - momentum_before[k];
+    const double from_walls = counters_.wall_impulse[k] - counters_before.wall_impulse[k];
+    if (std::abs(gained - from_walls) > 1e-9 * std::max(scale, 1e-300)) {
+      std::ostringstream msg;
+      msg << "invariant: the momentum changed by " << gained << " kg m/s in direction " << k
+          << " in the step ending at t = " << time_ << " s, but the walls gave " << from_walls;
+      throw RunError(msg.str());
+    }
+  }
 }
 
 void CollisionEngine::check_invariants() const { impl_->check_invariants(time_); }

@@ -3,6 +3,8 @@
 
 #include <utility>
 
+#include "hsdpm/config/schema.hpp"
+
 namespace hsdpm::plugin {
 
 namespace {
@@ -22,7 +24,12 @@ const Ops* checked_ops(const hsdpm_model& model, uint32_t type, size_t min_size)
 Instance::Instance(ModelEntry entry, const nlohmann::json& params) : entry_(std::move(entry)) {
   label_ = std::string(kind_name(entry_.model->kind)) + " '" + entry_.model->name + "' from [" +
            entry_.library->path().string() + "]";
-  const std::string text = params.dump();
+  // Parameters are validated and completed against the model's schema here too, so that every
+  // instance, from a case file or not, is created from normalised parameters (idempotent for a
+  // resolved case).
+  nlohmann::json normalized = params.is_null() ? nlohmann::json::object() : params;
+  config::validate(nlohmann::json::parse(entry_.model->params_schema), normalized, label_ + " params");
+  const std::string text = normalized.dump();
   ErrorBuffer error;
   const hsdpm_status status =
       entry_.model->create(host_services(), text.c_str(), text.size(), &instance_, &error.err);

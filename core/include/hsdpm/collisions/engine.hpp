@@ -61,7 +61,9 @@ class CollisionEngine {
   const EngineSettings& settings() const { return settings_; }
 
   // Throws RunError naming the first violation: a pair overlapping by more than 1e-9 of the sum of
-  // radii, a particle outside the box, a non-finite state.
+  // radii, a particle outside the box, a non-finite state. With check_invariants, advance() also
+  // checks that the step's kinetic-energy loss equals the energy its collisions dissipated and its
+  // momentum change equals the walls' impulse.
   void check_invariants() const;
 
  private:

@@ -22,7 +22,8 @@ namespace hsdpm::plugin {
 
 class Instance {
  public:
-  // Creates an instance from normalised parameters; throws InputError with the plugin's message.
+  // Validates params against the model's schema, fills its defaults and creates an instance;
+  // throws InputError naming the parameter, or with the plugin's own message.
   Instance(ModelEntry entry, const nlohmann::json& params);
   ~Instance();
   Instance(const Instance&) = delete;
