@@ -219,14 +219,40 @@ struct CollisionEngine::Impl {
       }
   }
 
-  // Position of particle i at step time t (delayed state).
-  inline double pos(uint32_t i, int k, double t) const { return p.r[k][i] + p.v[k][i] * (t - p.t_local[i]); }
+  // During a step the engine works on a packed copy of what every prediction reads (position,
+  // velocity, local time, radius: one 48-byte record per particle), so that visiting a neighbour
+  // touches one cache line instead of six arrays; Particles is written back at the end of the step.
+  struct Hot {
+    double x, y, vx, vy, t, radius;
+  };
+  static_assert(kDim == 2, "the packed step state is written out for 2D");
+  std::vector<Hot> hot;
 
+  void load_hot() {
+    hot.resize(p.size());
+    for (uint32_t i = 0; i < p.size(); ++i)
+      hot[i] = {p.r[0][i], p.r[1][i], p.v[0][i], p.v[1][i], 0.0, p.radius[i]};
+  }
+
+  void store_hot() {
+    for (uint32_t i = 0; i < p.size(); ++i) {
+      p.r[0][i] = hot[i].x;
+      p.r[1][i] = hot[i].y;
+      p.v[0][i] = hot[i].vx;
+      p.v[1][i] = hot[i].vy;
+      p.t_local[i] = 0.0;
+    }
+  }
+
+  // Brings particle i's delayed state forward to step time t.
   void move_to(uint32_t i, double t) {
-    const double dt = t - p.t_local[i];
-    if (dt != 0.0)
-      for (int k = 0; k < kDim; ++k) p.r[k][i] += p.v[k][i] * dt;
-    p.t_local[i] = t;
+    Hot& h = hot[i];
+    const double lag = t - h.t;
+    if (lag != 0.0) {
+      h.x += h.vx * lag;
+      h.y += h.vy * lag;
+    }
+    h.t = t;
   }
 
   // ---- neighbour lists ----
@@ -313,12 +339,13 @@ struct CollisionEngine::Impl {
   void earliest_wall(uint32_t i, double t, int except, double* best, int32_t* partner) const {
     for (int k = 0; k < kDim; ++k) {
       if (s.periodic[k]) continue;
-      const double v = p.v[k][i];
+      const Hot& h = hot[i];
+      const double v = k == 0 ? h.vx : h.vy;
       if (v == 0.0) continue;
       const int wall = v < 0.0 ? 2 * k : 2 * k + 1;
       if (wall == except) continue;
-      const double x = pos(i, k, t);
-      const double gap = v < 0.0 ? x - p.radius[i] : s.box[k] - x - p.radius[i];
+      const double x = (k == 0 ? h.x : h.y) + v * (t - h.t);
+      const double gap = v < 0.0 ? x - h.radius : s.box[k] - x - h.radius;
       const double when = t + (gap <= 0.0 ? 0.0 : gap / std::abs(v));
       if (when < *best) {
         *best = when;
@@ -334,23 +361,19 @@ struct CollisionEngine::Impl {
     static_assert(kDim == 2, "predict is written out for 2D");
     double best = kInf;
     int32_t partner = kNoPartner;
-    const double* x = p.r[0].data();
-    const double* y = p.r[1].data();
-    const double* vx = p.v[0].data();
-    const double* vy = p.v[1].data();
-    const double* tl = p.t_local.data();
-    const double* rad = p.radius.data();
-    const double xi = x[i] + vx[i] * (t - tl[i]), yi = y[i] + vy[i] * (t - tl[i]);
-    const double vxi = vx[i], vyi = vy[i], ri = rad[i];
+    const Hot& hi = hot[i];
+    const double xi = hi.x + hi.vx * (t - hi.t), yi = hi.y + hi.vy * (t - hi.t);
+    const double vxi = hi.vx, vyi = hi.vy, ri = hi.radius;
     const bool periodic = s.periodic[0] || s.periodic[1];
     for (uint32_t a = nbr_start[i]; a < nbr_start[i + 1]; ++a) {
       const uint32_t j = nbr[a];
-      const double dv[2] = {vxi - vx[j], vyi - vy[j]};
-      const double lag = t - tl[j];
-      double dr[2] = {xi - (x[j] + vx[j] * lag), yi - (y[j] + vy[j] * lag)};
+      const Hot& hj = hot[j];
+      const double dv[2] = {vxi - hj.vx, vyi - hj.vy};
+      const double lag = t - hj.t;
+      double dr[2] = {xi - (hj.x + hj.vx * lag), yi - (hj.y + hj.vy * lag)};
       if (periodic) wrap_separation(dr);
       if (dr[0] * dv[0] + dr[1] * dv[1] >= 0.0 || static_cast<int32_t>(j) == skip) continue;
-      const double when = t + pair_collision_time(dr, dv, ri + rad[j]);
+      const double when = t + pair_collision_time(dr, dv, ri + hj.radius);
       if (when < best) {
         best = when;
         partner = static_cast<int32_t>(j);
@@ -391,8 +414,9 @@ struct CollisionEngine::Impl {
     hsdpm_collision_body b{};
     b.inv_m = p.inv_mass[i];
     b.inv_i = p.inv_inertia[i];
-    b.radius = p.radius[i];
-    for (int k = 0; k < kDim; ++k) b.v[k] = p.v[k][i];
+    b.radius = hot[i].radius;
+    b.v[0] = hot[i].vx;
+    b.v[1] = hot[i].vy;
     if (kSpin == 1) {
       b.w[2] = p.w[0][i];
     } else {
@@ -404,15 +428,16 @@ struct CollisionEngine::Impl {
 
   double kinetic_energy(uint32_t i) const {
     double v2 = 0.0, w2 = 0.0;
-    for (int k = 0; k < kDim; ++k) v2 += p.v[k][i] * p.v[k][i];
+    v2 = hot[i].vx * hot[i].vx + hot[i].vy * hot[i].vy;
     for (int k = 0; k < kSpin; ++k) w2 += p.w[k][i] * p.w[k][i];
     return 0.5 * p.mass[i] * v2 + 0.5 * w2 / p.inv_inertia[i];
   }
 
   // Applies impulse J (on a; -J on b) at the contact with normal n (from b to a).
   void apply_impulse(uint32_t i, double sign, const double* n, const double* J) {
-    const double inv_m = p.inv_mass[i], scale = -p.inv_inertia[i] * p.radius[i];
-    for (int k = 0; k < kDim; ++k) p.v[k][i] += sign * inv_m * J[k];
+    const double inv_m = p.inv_mass[i], scale = -p.inv_inertia[i] * hot[i].radius;
+    hot[i].vx += sign * inv_m * J[0];
+    hot[i].vy += sign * inv_m * J[1];
     // dw = inv_I (-R n) x (sign J); the same sign for both bodies since n and J flip together.
     const double cross[3] = {n[1] * J[2] - n[2] * J[1], n[2] * J[0] - n[0] * J[2], n[0] * J[1] - n[1] * J[0]};
     if (kSpin == 1) {
@@ -455,8 +480,7 @@ struct CollisionEngine::Impl {
       b = static_cast<uint32_t>(partner);
       move_to(b, t);
       energy_before += kinetic_energy(b);
-      double dr[kDim], norm = 0.0;
-      for (int k = 0; k < kDim; ++k) dr[k] = p.r[k][a] - p.r[k][b];
+      double dr[kDim] = {hot[a].x - hot[b].x, hot[a].y - hot[b].y}, norm = 0.0;
       wrap_separation(dr);
       for (int k = 0; k < kDim; ++k) norm += dr[k] * dr[k];
       norm = std::sqrt(norm);
@@ -492,25 +516,21 @@ struct CollisionEngine::Impl {
   void sweep(double dt) {
     static_assert(kDim == 2, "the sweep is written out for 2D");
     const uint32_t n = static_cast<uint32_t>(p.size());
-    const double* x = p.r[0].data();
-    const double* y = p.r[1].data();
-    const double* vx = p.v[0].data();
-    const double* vy = p.v[1].data();
-    const double* rad = p.radius.data();
+    const Hot* h = hot.data();
     double* when_i = event_time.data();
     int32_t* who = event_partner.data();
     std::fill(event_time.begin(), event_time.end(), dt);  // "nothing until dt"
     std::fill(event_partner.begin(), event_partner.end(), kNoPartner);
     const bool periodic = s.periodic[0] || s.periodic[1];
     for (uint32_t i = 0; i < n; ++i) {
-      const double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], ri = rad[i];
+      const double xi = h[i].x, yi = h[i].y, vxi = h[i].vx, vyi = h[i].vy, ri = h[i].radius;
       for (uint32_t a = half_start[i]; a < half_start[i + 1]; ++a) {
         const uint32_t j = half_nbr[a];
-        double dr[2] = {xi - x[j], yi - y[j]};
+        double dr[2] = {xi - h[j].x, yi - h[j].y};
         if (periodic) wrap_separation(dr);
-        const double dv[2] = {vxi - vx[j], vyi - vy[j]};
+        const double dv[2] = {vxi - h[j].vx, vyi - h[j].vy};
         if (dr[0] * dv[0] + dr[1] * dv[1] >= 0.0) continue;
-        const double when = pair_collision_time(dr, dv, ri + rad[j]);
+        const double when = pair_collision_time(dr, dv, ri + h[j].radius);
         if (when <= when_i[i]) {
           when_i[i] = when;
           who[i] = static_cast<int32_t>(j);
@@ -531,7 +551,7 @@ struct CollisionEngine::Impl {
   void advance(double dt, double t0) {
     const uint32_t n = static_cast<uint32_t>(p.size());
     if (!lists_hold_for(dt)) rebuild_neighbor_lists(dt);
-    for (uint32_t i = 0; i < n; ++i) p.t_local[i] = 0.0;
+    load_hot();
     sweep(dt);
     while (!calendar.empty()) {
       const uint32_t a = calendar.top();
@@ -541,10 +561,8 @@ struct CollisionEngine::Impl {
       collide(a, b, t, t0 + t);
       predict_after_collision(a, b, t, dt);
     }
-    for (uint32_t i = 0; i < n; ++i) {
-      move_to(i, dt);
-      p.t_local[i] = 0.0;
-    }
+    for (uint32_t i = 0; i < n; ++i) move_to(i, dt);
+    store_hot();
     for (int k = 0; k < kDim; ++k)
       if (s.periodic[k])
         for (uint32_t i = 0; i < n; ++i) p.r[k][i] -= s.box[k] * std::floor(p.r[k][i] / s.box[k]);
