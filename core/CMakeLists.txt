@@ -33,6 +33,12 @@ add_library(hsdpm_core STATIC
   src/simulation/interrupt.cpp
   src/simulation/granular_run.cpp
   src/collisions/engine.cpp
+  src/gas/grid.cpp
+  src/gas/fields.cpp
+  src/gas/boundary.cpp
+  src/gas/probes.cpp
+  src/io/probes_csv.cpp
+  src/simulation/gas_run.cpp
 )
 add_library(hsdpm::core ALIAS hsdpm_core)
 set_target_properties(hsdpm_core PROPERTIES EXPORT_NAME core OUTPUT_NAME hsdpm)

@@ -35,3 +35,8 @@ endforeach()
 # A C++ SDK plugin whose constructor throws: create() must return a status and the message.
 hsdpm_add_plugin(hsdpm_fixture_throwing NO_INSTALL SOURCES throwing_plugin.cpp
                  OUTPUT_DIRECTORY "${HSDPM_FIXTURE_PLUGIN_DIR}")
+
+# A fake gas solver (no physics; plug flow, retries and failures on request) for the gas-run tests.
+hsdpm_add_plugin(hsdpm_fixture_fake_gas_solver C NO_INSTALL SOURCES fake_gas_solver.c
+                 OUTPUT_DIRECTORY "${HSDPM_FIXTURE_PLUGIN_DIR}")
+target_link_libraries(hsdpm_fixture_fake_gas_solver PRIVATE m)

@@ -7,3 +7,8 @@ add_dependencies(cli_test hsdpm ${hsdpm_all_plugins})
 # `hsdpm run` on granular-only cases: the run directory's files, --end-time, interrupts.
 hsdpm_add_gtest(run_test SOURCES run_test.cpp LABELS cli)
 add_dependencies(run_test hsdpm ${hsdpm_all_plugins})
+
+# `hsdpm run` on gas-only cases: the fake gas solver fixture, and the real implicit_pressure solver on
+# configs/examples/gas_column.json.
+hsdpm_add_gtest(gas_run_test SOURCES gas_run_test.cpp LABELS cli)
+add_dependencies(gas_run_test hsdpm ${hsdpm_all_plugins})

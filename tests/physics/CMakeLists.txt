@@ -16,3 +16,16 @@ add_dependencies(physics_engine ${hsdpm_all_plugins})
 # The poured bed: long (~5e7 collisions), so labelled validation; not run under the sanitizers.
 hsdpm_add_gtest(physics_engine_pour SOURCES test_engine_pour.cpp LABELS physics validation)
 add_dependencies(physics_engine_pour ${hsdpm_all_plugins})
+
+# The default gas solver (implicit_pressure) through its C descriptor, on the ABI arrays of
+# gas_harness.hpp: exact solutions (Poiseuille, hydrostatics), Ergun, mass conservation, errors.
+foreach(gas_test poiseuille packed_bed mass_conservation hydrostatics parameters)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/test_gas_${gas_test}.cpp")
+    hsdpm_add_gtest(physics_gas_${gas_test} SOURCES test_gas_${gas_test}.cpp
+                    LABELS physics LIBS hsdpm_gas_solver_implicit_pressure_models hsdpm::sdk)
+  endif()
+endforeach()
+
+# The drag laws of issue 5 (classic_drag and dns_drag), through the registry and the ABI.
+hsdpm_add_gtest(physics_drag_laws SOURCES test_drag_laws.cpp LABELS physics)
+add_dependencies(physics_drag_laws ${hsdpm_all_plugins})

@@ -26,3 +26,7 @@ hsdpm_add_gtest(hsdpm_unit_particles SOURCES test_particles.cpp test_placement.c
 if(TARGET hsdpm_size_distribution_basic)
   add_dependencies(hsdpm_unit_particles hsdpm_size_distribution_basic)
 endif()
+
+# The core's gas phase without a real solver: grid layout (the ABI's), hydrostatic start, inflow
+# (time tables, jets), probe interpolation and probes.csv.
+hsdpm_add_gtest(hsdpm_unit_gas SOURCES test_gas_grid.cpp test_gas_boundary.cpp test_gas_probes.cpp LABELS unit)

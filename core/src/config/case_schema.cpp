@@ -36,7 +36,7 @@ const char* const kCaseSchema = R"json(
         "height": {"type": "number", "exclusiveMinimum": 0, "x-units": "m", "description": "Height of the bed (y)."},
         "depth": {
           "type": ["number", "null"], "exclusiveMinimum": 0, "default": null, "x-units": "m",
-          "description": "Depth D of the 2D bed, used for the cell volumes dx dy D (PHYSICS.md section 0.2); null: the largest particle diameter."
+          "description": "Depth D of the 2D bed, used for the cell volumes dx dy D (PHYSICS.md section 0.2); null: the largest particle diameter (1 m in a run without particles, where nothing depends on it)."
         },
         "periodic": {
           "type": "array", "items": {"type": "boolean"}, "minItems": 2, "maxItems": 2, "default": [false, false],
@@ -254,7 +254,7 @@ const char* const kCaseSchema = R"json(
         "probes": {
           "type": "array",
           "default": [],
-          "description": "Point probes of gas quantities, written to probes.csv (needs a gas phase).",
+          "description": "Point probes of gas quantities, written to probes.csv (needs a gas phase; docs/gas-runs.md says how they interpolate).",
           "items": {
             "type": "object",
             "additionalProperties": false,

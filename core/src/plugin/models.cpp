@@ -125,4 +125,30 @@ std::vector<double> SizeDistribution::density(bool cumulative, const std::vector
   return out;
 }
 
+GasSolver::GasSolver(ModelEntry entry, const nlohmann::json& params)
+    : instance_(std::move(entry), params),
+      ops_(checked_ops<hsdpm_gas_solver_ops>(instance_.model(), HSDPM_TYPE_GAS_SOLVER_OPS,
+                                             sizeof(hsdpm_gas_solver_ops))) {
+  if (ops_->setup == nullptr || ops_->advance == nullptr)
+    throw PluginError(instance_.label() + ": function table lacks setup or advance");
+}
+
+void GasSolver::setup(const hsdpm_gas_grid& grid) {
+  ErrorBuffer error;
+  const hsdpm_status status = ops_->setup(instance_.get(), &grid, &error.err);
+  if (status < 0) fail(instance_, "setup", status, error);
+}
+
+hsdpm_status GasSolver::advance(double t, double dt, const hsdpm_gas_grid& grid, hsdpm_gas_fields& fields,
+                                const hsdpm_gas_coupling& coupling, const hsdpm_gas_boundary& boundary,
+                                hsdpm_gas_step_report& report) {
+  ErrorBuffer error;
+  report = hsdpm_gas_step_report{};
+  report.hdr = HSDPM_HEADER_INIT(hsdpm_gas_step_report, HSDPM_TYPE_GAS_STEP_REPORT);
+  const hsdpm_status status =
+      ops_->advance(instance_.get(), t, dt, &grid, &fields, &coupling, &boundary, &report, &error.err);
+  if (status < 0) fail(instance_, "advance", status, error);
+  return status;
+}
+
 }  // namespace hsdpm::plugin

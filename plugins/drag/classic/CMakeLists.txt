@@ -1,4 +1,4 @@
-# The "classic_drag" plugin: gidaspow, gidaspow_blend.
+# The "classic_drag" plugin: gidaspow, gidaspow_blend, ergun, wen_yu, di_felice.
 # The model headers are also an INTERFACE target so the physics tests can use the classes directly.
 add_library(hsdpm_drag_classic_models INTERFACE)
 target_include_directories(hsdpm_drag_classic_models INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/../..")

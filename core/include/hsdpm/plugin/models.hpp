@@ -89,4 +89,21 @@ class SizeDistribution {
   const hsdpm_size_distribution_ops* ops_;
 };
 
+// A gas solver: setup(grid) once per grid, then advance(...) per step. advance returns HSDPM_OK or
+// HSDPM_W_RETRY_SMALLER (the caller retries with smaller steps) and throws RunError on a failure.
+class GasSolver {
+ public:
+  GasSolver(ModelEntry entry, const nlohmann::json& params);
+  const Instance& instance() const { return instance_; }
+  // Throws RunError when the solver refuses the grid.
+  void setup(const hsdpm_gas_grid& grid);
+  hsdpm_status advance(double t, double dt, const hsdpm_gas_grid& grid, hsdpm_gas_fields& fields,
+                       const hsdpm_gas_coupling& coupling, const hsdpm_gas_boundary& boundary,
+                       hsdpm_gas_step_report& report);
+
+ private:
+  Instance instance_;
+  const hsdpm_gas_solver_ops* ops_;
+};
+
 }  // namespace hsdpm::plugin

@@ -193,4 +193,5 @@ const hsdpm_plugin* library_descriptor(const char* library, const char* version)
 
 #include "hsdpm/sdk/collision.hpp"
 #include "hsdpm/sdk/drag.hpp"
+#include "hsdpm/sdk/gas_solver.hpp"
 #include "hsdpm/sdk/size_distribution.hpp"

@@ -1,0 +1,39 @@
+// probes_csv.cpp - probes.csv rows at the probe interval (see probes_csv.hpp).
+#include "hsdpm/io/probes_csv.hpp"
+
+#include <cmath>
+
+namespace hsdpm::io {
+
+namespace {
+
+std::vector<std::string> columns_of(const std::vector<std::string>& names) {
+  std::vector<std::string> columns{"time"};
+  columns.insert(columns.end(), names.begin(), names.end());
+  return columns;
+}
+
+}  // namespace
+
+ProbesCsv::ProbesCsv(const std::filesystem::path& file, const std::vector<std::string>& names, double interval,
+                     double dt)
+    : csv_(file, columns_of(names)), interval_(interval), tolerance_(1e-6 * dt) {}
+
+void ProbesCsv::at_step_end(double t, const std::vector<double>& values) {
+  if (!due(t)) return;
+  write(t, values);
+  next_index_ = static_cast<uint64_t>(std::floor((t + tolerance_) / interval_)) + 1;
+}
+
+void ProbesCsv::at_end(double t, const std::vector<double>& values) {
+  if (csv_.rows() == 0 || t != last_time_) write(t, values);
+}
+
+void ProbesCsv::write(double t, const std::vector<double>& values) {
+  std::vector<CsvValue> row{t};
+  row.insert(row.end(), values.begin(), values.end());
+  csv_.write_row(row);
+  last_time_ = t;
+}
+
+}  // namespace hsdpm::io

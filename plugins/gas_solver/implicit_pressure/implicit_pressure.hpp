@@ -1,0 +1,102 @@
+// plugins/gas_solver/implicit_pressure/implicit_pressure.hpp - the default gas solver: the
+// volume-averaged, compressible, isothermal gas equations (PHYSICS.md 1.7) on the core's MAC grid,
+// first-order implicit (backward Euler) in time, solved by Newton-type pressure-correction
+// iterations (ICE / SIMPLEC family, PHYSICS.md 1.9). docs/gas.md describes the discretisation.
+//
+//   d(eps rho_g)/dt + div(eps rho_g u) = 0
+//   d(eps rho_g u)/dt + div(eps rho_g u u) = -eps grad p - (k u - s) + div(eps tau_g) + eps rho_g g
+//   rho_g = p M / (R T),  R = 8.314462618 J mol^-1 K^-1
+// with eps [-], rho_g [kg m^-3], u interstitial [m s^-1], p [Pa], k [kg m^-3 s^-1], s [N m^-3],
+// tau_g the Newtonian viscous stress of eps mu_g (lambda_g = 0) [Pa], g [m s^-2].
+//
+// Each step: (1) momentum predictor for u and v with the current pressure, drag k implicit and
+// donor-cell convection with lagged mass fluxes (Picard); (2) the cell mass residual D_c; (3) if
+// max |D_c| dt / (eps rho_g)_c >= tolerance, a linearised (Newton) equation for the pressure change
+// on the 5-point stencil, then update p, rho_g and the face velocities, and repeat. A step that does
+// not converge within max_iterations restores the fields of time t and returns
+// HSDPM_W_RETRY_SMALLER.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "hsdpm/sdk/plugin.hpp"
+
+namespace hsdpm::gas_implicit {
+
+// Settings read from the parameters (schema below).
+struct Settings {
+  double tolerance = 1e-8;          // relative cell mass residual [-]
+  int max_iterations = 50;          // pressure corrections per step
+  std::string linear_solver = "auto";
+  double linear_tolerance = 1e-12;  // relative residual of the iterative linear solver [-]
+  int max_linear_iterations = 500;
+  std::string convection = "upwind";
+  int anderson_depth = 5;           // 0: plain pressure-correction iterations
+};
+
+class ImplicitPressure : public sdk::GasSolver {
+ public:
+  static constexpr const char* name = "implicit_pressure";
+  static constexpr const char* summary =
+      "implicit pressure-correction (ICE/SIMPLEC, Newton in the pressure) for the compressible "
+      "isothermal volume-averaged gas equations on the MAC grid; backward Euler, donor-cell or "
+      "van Leer convection, implicit drag";
+  static constexpr const char* reference =
+      "J.A.M. Kuipers, K.J. van Duin, F.P.H. van Beckum, W.P.M. van Swaaij, Chem. Eng. Sci. 47 "
+      "(1992) 1913-1924; F.H. Harlow, A.A. Amsden, J. Comput. Phys. 8 (1971) 197-213; B.P.B. "
+      "Hoomans, J.A.M. Kuipers, W.J. Briels, W.P.M. van Swaaij, Chem. Eng. Sci. 51 (1996) 99-118";
+  static constexpr const char* schema = R"json({
+  "type": "object",
+  "properties": {
+    "tolerance": {
+      "type": "number", "default": 1e-8, "exclusiveMinimum": 0, "maximum": 0.01, "x-units": "1",
+      "description": "convergence criterion: max over cells of |mass residual| dt / (eps rho_g), the relative mass error a step may leave in any cell"
+    },
+    "max_iterations": {
+      "type": "integer", "default": 50, "minimum": 1, "maximum": 10000, "x-units": "1",
+      "description": "pressure-correction iterations per step; a step that has not converged after them is refused (HSDPM_W_RETRY_SMALLER, fields left at t)"
+    },
+    "linear_solver": {
+      "type": "string", "default": "auto", "enum": ["auto", "sparse_lu", "bicgstab_ilut"],
+      "description": "sparse linear solver for the momentum and pressure systems: sparse_lu (direct, Eigen SparseLU), bicgstab_ilut (Eigen BiCGSTAB with an IncompleteLUT preconditioner) or auto (sparse_lu up to 20000 cells, bicgstab_ilut above)"
+    },
+    "linear_tolerance": {
+      "type": "number", "default": 1e-12, "exclusiveMinimum": 0, "maximum": 0.1, "x-units": "1",
+      "description": "relative residual to which bicgstab_ilut solves each linear system (unused by sparse_lu)"
+    },
+    "max_linear_iterations": {
+      "type": "integer", "default": 500, "minimum": 1, "maximum": 100000, "x-units": "1",
+      "description": "iteration limit of bicgstab_ilut per linear system"
+    },
+    "anderson_depth": {
+      "type": "integer", "default": 5, "minimum": 0, "maximum": 20, "x-units": "1",
+      "description": "number of previous pressure iterates combined by Anderson acceleration of the pressure-correction iterations; 0 switches it off"
+    },
+    "convection": {
+      "type": "string", "default": "upwind", "enum": ["upwind", "van_leer"],
+      "description": "momentum convection: first-order donor cell (upwind), or the van Leer TVD limiter added to it as a deferred correction; the continuity equation is always donor cell"
+    }
+  },
+  "additionalProperties": false
+})json";
+
+  explicit ImplicitPressure(const sdk::json& params);
+  ~ImplicitPressure();
+  ImplicitPressure(const ImplicitPressure&) = delete;
+  ImplicitPressure& operator=(const ImplicitPressure&) = delete;
+
+  void setup(const hsdpm_gas_grid& grid);
+  hsdpm_status advance(double t, double dt, const hsdpm_gas_grid& grid, hsdpm_gas_fields& fields,
+                       const hsdpm_gas_coupling& coupling, const hsdpm_gas_boundary& boundary,
+                       hsdpm_gas_step_report& report);
+
+  const Settings& settings() const { return settings_; }
+
+ private:
+  struct Workspace;
+  Settings settings_;
+  std::unique_ptr<Workspace> ws_;
+};
+
+}  // namespace hsdpm::gas_implicit

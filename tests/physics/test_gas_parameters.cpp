@@ -1,0 +1,113 @@
+// Checks the contract of the implicit_pressure gas solver at its C boundary: the descriptor (kind,
+// thread safety, schema defaults), bad parameters refused with a message that names the JSON path
+// and the value, bad calls refused by the SDK's header checks, and a step that cannot converge
+// (max_iterations = 1 on a violent step) returning HSDPM_W_RETRY_SMALLER with every field
+// bit-for-bit as it was at t, so the host can retry with a smaller step.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "gas_harness.hpp"
+#include "gas_solver/implicit_pressure/implicit_pressure.hpp"
+
+namespace {
+
+using hsdpm::gas_implicit::ImplicitPressure;
+using hsdpm::test::GasCase;
+using hsdpm::test::GasSolverHandle;
+using json = nlohmann::json;
+
+const hsdpm_model* model() { return hsdpm::sdk::model_descriptor<ImplicitPressure>(); }
+
+TEST(GasParameters, DescriptorDeclaresKindThreadsAndDefaults) {
+  EXPECT_EQ(model()->kind, HSDPM_KIND_GAS_SOLVER);
+  EXPECT_EQ(model()->threads, HSDPM_THREADS_INSTANCES);
+  EXPECT_STREQ(model()->name, "implicit_pressure");
+  const auto* ops = static_cast<const hsdpm_gas_solver_ops*>(model()->ops);
+  EXPECT_EQ(ops->hdr.type, static_cast<uint32_t>(HSDPM_TYPE_GAS_SOLVER_OPS));
+  const json p = hsdpm::test::params_with(model());
+  EXPECT_EQ(p["tolerance"], 1e-8);
+  EXPECT_EQ(p["max_iterations"], 50);
+  GasSolverHandle solver(model(), p);
+  EXPECT_EQ(solver.status(), HSDPM_OK) << solver.message();
+}
+
+struct BadCase {
+  json overrides;
+  std::string message_start;
+};
+
+TEST(GasParameters, BadParametersAreRefusedWithAMessage) {
+  const BadCase cases[] = {
+      {{{"tolerance", -1e-8}}, "/tolerance: must be in (0, 0.01], got -1e-08"},
+      {{{"tolerance", 0.0}}, "/tolerance: must be in (0, 0.01], got 0"},
+      {{{"max_iterations", 0}}, "/max_iterations: must be an integer in [1, 10000], got 0"},
+      {{{"max_iterations", 2.5}}, "/max_iterations: must be an integer, got 2.5"},
+      {{{"max_iterations", "many"}}, "/max_iterations: expected an integer"},
+      {{{"linear_tolerance", 0.5}}, "/linear_tolerance: must be in (0, 0.1], got 0.5"},
+      {{{"linear_solver", "cholesky"}},
+       "/linear_solver: must be one of \"auto\", \"sparse_lu\", \"bicgstab_ilut\", got \"cholesky\""},
+      {{{"convection", "quick"}},
+       "/convection: must be one of \"upwind\", \"van_leer\", got \"quick\""},
+  };
+  for (const auto& bad : cases) {
+    GasSolverHandle solver(model(), hsdpm::test::params_with(model(), bad.overrides));
+    EXPECT_EQ(solver.status(), HSDPM_E_BAD_PARAMS) << bad.overrides.dump();
+    EXPECT_EQ(solver.get(), nullptr);
+    EXPECT_EQ(solver.message(), bad.message_start) << bad.overrides.dump();
+  }
+}
+
+TEST(GasParameters, BadCallsAreRefusedByTheHeaderChecks) {
+  GasCase gc(4, 6, 0.04, 0.06);
+  GasSolverHandle solver(model(), hsdpm::test::params_with(model()));
+  ASSERT_EQ(solver.status(), HSDPM_OK);
+  EXPECT_EQ(solver.advance(gc, 0.0, 1e-4), HSDPM_E_BAD_ARGUMENT);
+  EXPECT_EQ(solver.last_message(), "advance: setup() was not called");
+  ASSERT_EQ(solver.setup(gc), HSDPM_OK);
+  gc.grid.hdr.type = HSDPM_TYPE_GAS_FIELDS;
+  EXPECT_EQ(solver.advance(gc, 0.0, 1e-4), HSDPM_E_BAD_ARGUMENT);
+  EXPECT_EQ(solver.last_message(), "gas grid has the wrong struct type");
+  gc.grid.hdr.type = HSDPM_TYPE_GAS_GRID;
+  EXPECT_EQ(solver.advance(gc, 0.0, -1e-4), HSDPM_E_BAD_ARGUMENT);
+  EXPECT_EQ(solver.last_message(), "advance: dt must be finite and > 0 s, got -0.0001");
+  gc.grid.nx = 5;
+  EXPECT_EQ(solver.advance(gc, 0.0, 1e-4), HSDPM_E_BAD_ARGUMENT);
+  EXPECT_EQ(solver.last_message(), "advance: the grid differs from the one given to setup()");
+  gc.grid.nx = 4;
+  gc.eps[gc.c(1, 1)] = 0.0;
+  EXPECT_EQ(solver.advance(gc, 0.0, 1e-4), HSDPM_E_BAD_ARGUMENT);
+  EXPECT_EQ(solver.last_message(), "gas fields: eps and eps_old must be in (0, 1] in every cell");
+  gc.eps[gc.c(1, 1)] = 1.0;
+  EXPECT_EQ(solver.advance(gc, 0.0, 1e-4), HSDPM_OK) << solver.last_message();
+}
+
+// A step from rest in which a 20 m/s jet switches on into a dense bed: one pressure correction
+// cannot reach the 1e-8 residual (the inflow density depends on the pressure and the Picard
+// convection fluxes lag), so the step is refused and the fields are left at t.
+TEST(GasParameters, NonConvergenceAsksForASmallerStepAndLeavesFieldsUnchanged) {
+  GasCase gc(8, 12, 0.08, 0.12);
+  gc.set_eps(0.45);
+  for (int i = 0; i < gc.nx(); ++i) gc.inlet_v[i] = (i == 3 || i == 4) ? 20.0 : 0.5;
+  for (auto& k : gc.k_y) k = 1e4;
+  for (auto& k : gc.k_x) k = 1e4;
+  const GasCase before = gc;
+  GasSolverHandle solver(model(), hsdpm::test::params_with(model(), {{"max_iterations", 1}}));
+  ASSERT_EQ(solver.setup(gc), HSDPM_OK);
+  hsdpm_gas_step_report report{};
+  EXPECT_EQ(solver.advance(gc, 0.0, 1e-3, &report), HSDPM_W_RETRY_SMALLER);
+  EXPECT_GT(report.mass_residual, 1e-8);
+  EXPECT_EQ(gc.p, before.p);
+  EXPECT_EQ(gc.rho_g, before.rho_g);
+  EXPECT_EQ(gc.u, before.u);
+  EXPECT_EQ(gc.v, before.v);
+  // The same step converges with the default iteration limit.
+  GasSolverHandle patient(model(), hsdpm::test::params_with(model()));
+  ASSERT_EQ(patient.setup(gc), HSDPM_OK);
+  EXPECT_EQ(patient.advance(gc, 0.0, 1e-3, &report), HSDPM_OK) << patient.last_message();
+  EXPECT_LT(report.mass_residual, 1e-8);
+  EXPECT_GT(report.outer_iterations, 1u);
+}
+
+}  // namespace
