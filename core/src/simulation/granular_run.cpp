@@ -261,9 +261,7 @@ RunOutcome run_granular(const config::LoadedCase& loaded, plugin::Registry& regi
     outcome.signal = completed ? 0 : signal;
     outcome.summary = summary_json(outcome.status, resolved, particles, engine, state);
     if (!completed) {
-      outcome.summary["message"] = std::string("interrupted by ") + InterruptGuard::signal_name(signal) +
-                                   (state.steps == 0 ? std::string(" before the first step")
-                                                     : " at the end of step " + std::to_string(state.steps));
+      outcome.summary["message"] = InterruptGuard::interruption_message(signal, state.steps);
     }
     write_summary(options.out_dir, outcome.summary);
     return outcome;

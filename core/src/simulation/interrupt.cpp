@@ -40,4 +40,9 @@ const char* InterruptGuard::signal_name(int signal_number) {
   }
 }
 
+std::string InterruptGuard::interruption_message(int signal_number, uint64_t steps) {
+  return std::string("interrupted by ") + signal_name(signal_number) +
+         (steps == 0 ? std::string(" before the first step") : " at the end of step " + std::to_string(steps));
+}
+
 }  // namespace hsdpm::simulation

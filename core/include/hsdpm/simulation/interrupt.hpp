@@ -8,6 +8,8 @@
 #pragma once
 
 #include <csignal>
+#include <cstdint>
+#include <string>
 
 namespace hsdpm::simulation {
 
@@ -24,6 +26,9 @@ class InterruptGuard {
   static int signal_number();
   // "SIGINT", "SIGTERM".
   static const char* signal_name(int signal_number);
+  // The summary message of a run stopped by a signal after `steps` steps:
+  // "interrupted by SIGINT at the end of step 120".
+  static std::string interruption_message(int signal_number, uint64_t steps);
 
  private:
   struct sigaction old_int_{};
