@@ -6,6 +6,8 @@
 // implicit_pressure solver a small gas column is run too (GasColumnWithImplicitPressure).
 #include <gtest/gtest.h>
 
+#include "signal_run.hpp"
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -238,30 +240,10 @@ TEST_F(GasRunTest, SolverFailureIsSavedAsFailed) {
 TEST_F(GasRunTest, SigintStopsTheRunCleanly) {
   const fs::path out = out_dir();
   const std::string case_file = write_case(gas_case(1000.0, json::object())).string();
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    std::freopen((dir_ / "stdout").c_str(), "w", stdout);
-    std::freopen((dir_ / "stderr").c_str(), "w", stderr);
-    ::execl(HSDPM_EXE, HSDPM_EXE, "run", case_file.c_str(), "--out", out.c_str(), static_cast<char*>(nullptr));
-    std::_Exit(127);
-  }
-  const auto started = std::chrono::steady_clock::now();
-  while (!fs::exists(out / "probes.csv") && std::chrono::steady_clock::now() - started < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  ASSERT_EQ(::kill(pid, SIGINT), 0);
-  int raw = 0;
-  pid_t done = 0;
-  const auto signalled = std::chrono::steady_clock::now();
-  while ((done = ::waitpid(pid, &raw, WNOHANG)) == 0 &&
-         std::chrono::steady_clock::now() - signalled < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  if (done == 0) {
-    ::kill(pid, SIGKILL);
-    ::waitpid(pid, &raw, 0);
-    FAIL() << "hsdpm did not stop within 60 s of SIGINT";
-  }
+  const auto run = cli_test::run_and_signal(case_file, out, dir_, out / "probes.csv", SIGINT,
+                                            std::chrono::milliseconds(300));
+  ASSERT_TRUE(run.stopped) << "hsdpm did not stop within 60 s of SIGINT";
+  const int raw = run.raw_status;
   ASSERT_TRUE(WIFEXITED(raw)) << "killed by the signal instead of stopping cleanly";
   EXPECT_EQ(WEXITSTATUS(raw), 1) << err();
   EXPECT_NE(err().find("interrupted"), std::string::npos) << err();

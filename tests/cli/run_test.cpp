@@ -5,6 +5,8 @@
 // users rely on these files and exit codes (ARCHITECTURE.md, "Contract: a run directory").
 #include <gtest/gtest.h>
 
+#include "signal_run.hpp"
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -218,32 +220,11 @@ TEST_F(RunTest, SignalStopsTheRunCleanly) {
     SCOPED_TRACE(sig == SIGINT ? "SIGINT" : "SIGTERM");
     const fs::path out_dir = dir_ / ("out_" + std::to_string(sig));
     const std::string case_file = write_case(small_case(1000.0)).string();
-    const pid_t pid = ::fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      std::freopen((dir_ / "stdout").c_str(), "w", stdout);
-      std::freopen((dir_ / "stderr").c_str(), "w", stderr);
-      ::execl(HSDPM_EXE, HSDPM_EXE, "run", case_file.c_str(), "--out", out_dir.c_str(), static_cast<char*>(nullptr));
-      std::_Exit(127);
-    }
     // The signal handler is in place before energy.csv exists; let the loop run ~0.5 s after that.
-    const auto started = std::chrono::steady_clock::now();
-    while (!fs::exists(out_dir / "energy.csv") && std::chrono::steady_clock::now() - started < std::chrono::seconds(60))
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    ASSERT_EQ(::kill(pid, sig), 0);
-
-    int raw = 0;
-    pid_t done = 0;
-    const auto signalled = std::chrono::steady_clock::now();
-    while ((done = ::waitpid(pid, &raw, WNOHANG)) == 0 &&
-           std::chrono::steady_clock::now() - signalled < std::chrono::seconds(60))
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    if (done == 0) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &raw, 0);
-      FAIL() << "hsdpm did not stop within 60 s of the signal";
-    }
+    const auto run = cli_test::run_and_signal(case_file, out_dir, dir_, out_dir / "energy.csv", sig,
+                                              std::chrono::milliseconds(500));
+    ASSERT_TRUE(run.stopped) << "hsdpm did not stop within 60 s of the signal";
+    const int raw = run.raw_status;
     ASSERT_TRUE(WIFEXITED(raw)) << "hsdpm was killed by the signal instead of stopping cleanly";
     EXPECT_EQ(WEXITSTATUS(raw), 1) << err();
     EXPECT_NE(err().find("interrupted"), std::string::npos) << err();
