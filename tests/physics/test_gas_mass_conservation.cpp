@@ -31,12 +31,13 @@ void bubble(GasCase& gc, std::vector<double>& eps, double yc) {
     }
 }
 
-void run(const char* linear_solver, const char* convection) {
+void run(const char* linear_solver, const char* convection, const char* momentum_solver = "bicgstab_jacobi") {
   GasCase gc(10, 20, 0.1, 0.2);
   const auto* model = hsdpm::sdk::model_descriptor<ImplicitPressure>();
   GasSolverHandle solver(model, hsdpm::test::params_with(
                                     model, {{"tolerance", 1e-12},
                                             {"linear_solver", linear_solver},
+                                            {"momentum_solver", momentum_solver},
                                             {"convection", convection}}));
   ASSERT_EQ(solver.status(), HSDPM_OK) << solver.message();
   ASSERT_EQ(solver.setup(gc), HSDPM_OK);
@@ -85,5 +86,6 @@ void run(const char* linear_solver, const char* convection) {
 TEST(GasMassConservation, TransientBubbleAndJetSparseLU) { run("sparse_lu", "upwind"); }
 TEST(GasMassConservation, TransientBubbleAndJetBiCGSTAB) { run("bicgstab_ilut", "upwind"); }
 TEST(GasMassConservation, TransientBubbleAndJetVanLeer) { run("sparse_lu", "van_leer"); }
+TEST(GasMassConservation, TransientBubbleAndJetAllSparseLU) { run("sparse_lu", "upwind", "as_pressure"); }
 
 }  // namespace

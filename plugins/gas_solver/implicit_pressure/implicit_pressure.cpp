@@ -92,14 +92,18 @@ class StencilSystem {
   std::vector<int> offset_;
 };
 
-// The linear solver of one system: SparseLU (pattern analysed once) or BiCGSTAB + ILUT.
+// The linear solver of one system: SparseLU (pattern analysed once), BiCGSTAB + ILUT, or BiCGSTAB
+// with a diagonal (Jacobi) preconditioner.
 class LinearSolver {
  public:
-  void configure(bool direct, double tolerance, int max_iterations) {
+  void configure(bool direct, double tolerance, int max_iterations, bool jacobi = false) {
     direct_ = direct;
+    jacobi_ = jacobi;
     analysed_ = false;
     iterative_.setTolerance(tolerance);
     iterative_.setMaxIterations(max_iterations);
+    jacobi_solver_.setTolerance(tolerance);
+    jacobi_solver_.setMaxIterations(max_iterations);
   }
   // Solves A x = b starting from x; returns the iterations used (1 for the direct solver).
   int solve(const SpMat& a, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
@@ -114,6 +118,13 @@ class LinearSolver {
       if (!x.allFinite()) throw StepFailure{"linear solve produced NaN or Inf"};
       return 1;
     }
+    if (jacobi_) {
+      jacobi_solver_.compute(a);
+      x = jacobi_solver_.solveWithGuess(b, Eigen::VectorXd(x));
+      if (!x.allFinite() || jacobi_solver_.info() != Eigen::Success)
+        throw StepFailure{"BiCGSTAB (Jacobi) did not converge"};
+      return static_cast<int>(jacobi_solver_.iterations());
+    }
     iterative_.compute(a);
     if (iterative_.info() != Eigen::Success) throw StepFailure{"ILUT preconditioner failed"};
     Eigen::VectorXd guess = x;
@@ -124,7 +135,9 @@ class LinearSolver {
 
  private:
   bool direct_ = true;
+  bool jacobi_ = false;
   bool analysed_ = false;
+  Eigen::BiCGSTAB<SpMat, Eigen::DiagonalPreconditioner<double>> jacobi_solver_;
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> direct_lu_;
   Eigen::BiCGSTAB<SpMat, Eigen::IncompleteLUT<double>> iterative_;
 };
@@ -169,6 +182,7 @@ ImplicitPressure::ImplicitPressure(const sdk::json& params) {
   sdk::require(settings_.max_iterations >= 1 && settings_.max_iterations <= 10000,
                "max_iterations", "an integer in [1, 10000]", settings_.max_iterations);
   settings_.linear_solver = choice(params, "linear_solver", {"auto", "sparse_lu", "bicgstab_ilut"});
+  settings_.momentum_solver = choice(params, "momentum_solver", {"bicgstab_jacobi", "as_pressure"});
   settings_.linear_tolerance = sdk::number(params, "linear_tolerance");
   sdk::require(settings_.linear_tolerance > 0.0 && settings_.linear_tolerance <= 0.1,
                "linear_tolerance", "in (0, 0.1]", settings_.linear_tolerance);
@@ -241,8 +255,10 @@ void ImplicitPressure::setup(const hsdpm_gas_grid& grid) {
 
   const bool direct = settings_.linear_solver == "sparse_lu" ||
                       (settings_.linear_solver == "auto" && nx * ny <= kAutoDirectLimit);
-  for (auto* s : {&w.lin_u, &w.lin_v, &w.lin_p})
-    s->configure(direct, settings_.linear_tolerance, settings_.max_linear_iterations);
+  const bool jacobi = settings_.momentum_solver == "bicgstab_jacobi";
+  for (auto* s : {&w.lin_u, &w.lin_v})
+    s->configure(direct && !jacobi, settings_.linear_tolerance, settings_.max_linear_iterations, jacobi);
+  w.lin_p.configure(direct, settings_.linear_tolerance, settings_.max_linear_iterations);
   ws_ = std::move(ws);
 }
 

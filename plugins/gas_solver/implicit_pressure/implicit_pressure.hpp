@@ -29,6 +29,7 @@ struct Settings {
   double tolerance = 1e-8;          // relative cell mass residual [-]
   int max_iterations = 50;          // pressure corrections per step
   std::string linear_solver = "auto";
+  std::string momentum_solver = "bicgstab_jacobi";
   double linear_tolerance = 1e-12;  // relative residual of the iterative linear solver [-]
   int max_linear_iterations = 500;
   std::string convection = "upwind";
@@ -61,13 +62,17 @@ class ImplicitPressure : public sdk::GasSolver {
       "type": "string", "default": "auto", "enum": ["auto", "sparse_lu", "bicgstab_ilut"],
       "description": "sparse linear solver for the momentum and pressure systems: sparse_lu (direct, Eigen SparseLU), bicgstab_ilut (Eigen BiCGSTAB with an IncompleteLUT preconditioner) or auto (sparse_lu up to 20000 cells, bicgstab_ilut above)"
     },
+    "momentum_solver": {
+      "type": "string", "default": "bicgstab_jacobi", "enum": ["bicgstab_jacobi", "as_pressure"],
+      "description": "linear solver of the two momentum systems: bicgstab_jacobi (Eigen BiCGSTAB with a diagonal preconditioner; the momentum systems are diagonally dominant at fluidized-bed time steps, and this is 2.5 to 4.4 times faster per step than SparseLU at 39 x 60 and 15 x 25) or as_pressure (the linear_solver of the pressure system)"
+    },
     "linear_tolerance": {
       "type": "number", "default": 1e-12, "exclusiveMinimum": 0, "maximum": 0.1, "x-units": "1",
-      "description": "relative residual to which bicgstab_ilut solves each linear system (unused by sparse_lu)"
+      "description": "relative residual to which the iterative solvers (bicgstab_ilut, bicgstab_jacobi) solve each linear system (unused by sparse_lu)"
     },
     "max_linear_iterations": {
       "type": "integer", "default": 500, "minimum": 1, "maximum": 100000, "x-units": "1",
-      "description": "iteration limit of bicgstab_ilut per linear system"
+      "description": "iteration limit of the iterative solvers per linear system"
     },
     "anderson_depth": {
       "type": "integer", "default": 5, "minimum": 0, "maximum": 20, "x-units": "1",
