@@ -48,25 +48,13 @@ std::string value_text(const json& v) {
   return v.dump();
 }
 
-// "[0, 1]", "> 0", ">= 0" from the schema's bounds.
+// The schema's bounds ("[0, 1]", "> 0") or its choices ("a | b").
 std::string range_text(const json& p) {
-  const bool lo = p.contains("minimum") || p.contains("exclusiveMinimum");
-  const bool hi = p.contains("maximum") || p.contains("exclusiveMaximum");
-  const std::string lo_v = p.contains("minimum") ? value_text(p["minimum"])
-                           : lo ? value_text(p["exclusiveMinimum"]) : "";
-  const std::string hi_v = p.contains("maximum") ? value_text(p["maximum"])
-                           : hi ? value_text(p["exclusiveMaximum"]) : "";
-  if (lo && hi)
-    return std::string(p.contains("minimum") ? "[" : "(") + lo_v + ", " + hi_v +
-           (p.contains("maximum") ? "]" : ")");
-  if (lo) return std::string(p.contains("minimum") ? ">= " : "> ") + lo_v;
-  if (hi) return std::string(p.contains("maximum") ? "<= " : "< ") + hi_v;
-  if (p.contains("enum")) {
-    std::string out;
-    for (const auto& e : p["enum"]) out += (out.empty() ? "" : " | ") + value_text(e);
-    return out;
-  }
-  return "";
+  const std::string bounds = hsdpm::config::schema_bounds_text(p);
+  if (!bounds.empty() || !p.contains("enum")) return bounds;
+  std::string out;
+  for (const auto& e : p["enum"]) out += (out.empty() ? "" : " | ") + value_text(e);
+  return out;
 }
 
 void print_parameter_table(const json& schema, std::ostream& out) {

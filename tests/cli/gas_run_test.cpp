@@ -6,7 +6,7 @@
 // implicit_pressure solver a small gas column is run too (GasColumnWithImplicitPressure).
 #include <gtest/gtest.h>
 
-#include "signal_run.hpp"
+#include "run_dir.hpp"
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -28,28 +28,14 @@
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
+using cli_test::fields_of;
+using cli_test::lines_of;
+using cli_test::slurp;
+
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
 
-std::vector<double> fields_of(const std::string& line) {
-  std::vector<double> fields;
-  std::istringstream in(line);
-  for (std::string cell; std::getline(in, cell, ',');) fields.push_back(std::stod(cell));
-  return fields;
-}
 
 const std::string kFakeSolver = std::string(HSDPM_TEST_FIXTURE_DIR) + "/hsdpm_fixture_fake_gas_solver.so";
 
@@ -89,33 +75,11 @@ double hydrostatic_gauge(double y, double height) { return 1.2041 * 9.81 * (heig
 
 }  // namespace
 
-class GasRunTest : public ::testing::Test {
+class GasRunTest : public cli_test::RunDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("hsdpm_gasrun_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  fs::path write_case(const json& c) {
-    const fs::path file = dir_ / "case.json";
-    std::ofstream(file) << c.dump(2);
-    return file;
-  }
-  int hsdpm(const std::string& args) {
-    const std::string command = std::string("'") + HSDPM_EXE + "' " + args + " > '" + (dir_ / "stdout").string() +
-                                "' 2> '" + (dir_ / "stderr").string() + "'";
-    const int raw = std::system(command.c_str());
-    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  }
   int run(const json& c, const std::string& extra = "") {
     return hsdpm("run '" + write_case(c).string() + "' --out '" + (dir_ / "out").string() + "' " + extra);
   }
-  std::string out() const { return slurp(dir_ / "stdout"); }
-  std::string err() const { return slurp(dir_ / "stderr"); }
   fs::path out_dir() const { return dir_ / "out"; }
 
   // probes.csv: the header, then rows of numbers (complete lines).
@@ -131,7 +95,6 @@ class GasRunTest : public ::testing::Test {
     return rows;
   }
 
-  fs::path dir_;
 };
 
 const char* const kHeader = "time,p_mid,eps,vy_side,vy_jet,vx";

@@ -5,7 +5,7 @@
 // users rely on these files and exit codes (ARCHITECTURE.md, "Contract: a run directory").
 #include <gtest/gtest.h>
 
-#include "signal_run.hpp"
+#include "run_dir.hpp"
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -26,32 +26,18 @@
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
+using cli_test::fields_of;
+using cli_test::lines_of;
+using cli_test::slurp;
+
 namespace {
 
 const char* const kEnergyHeader =
     "time,kinetic_translational,kinetic_rotational,granular_temperature,"
     "collisions_particle_particle,collisions_particle_wall";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
 
-std::vector<double> fields_of(const std::string& line) {
-  std::vector<double> fields;
-  std::istringstream in(line);
-  for (std::string cell; std::getline(in, cell, ',');) fields.push_back(std::stod(cell));
-  return fields;
-}
 
 // 200 particles of 4 mm poured into a 0.15 m x 0.2 m box, e = 0.9, mu = 0.3: collisions from the
 // first steps on (the random loose packing touches the floor), small enough to run in a second.
@@ -77,36 +63,7 @@ json small_case(double end) {
 }  // namespace
 
 // A scratch folder per test with the case file in it; removed afterwards.
-class RunTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("hsdpm_run_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-
-  fs::path write_case(const json& c) {
-    const fs::path file = dir_ / "case.json";
-    std::ofstream(file) << c.dump(2);
-    return file;
-  }
-
-  // Runs hsdpm to completion; returns its exit status (-1: it did not exit normally).
-  int hsdpm(const std::string& args) {
-    const std::string command = std::string("'") + HSDPM_EXE + "' " + args + " > '" + (dir_ / "stdout").string() +
-                                "' 2> '" + (dir_ / "stderr").string() + "'";
-    const int raw = std::system(command.c_str());
-    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  }
-  std::string out() const { return slurp(dir_ / "stdout"); }
-  std::string err() const { return slurp(dir_ / "stderr"); }
-
-  fs::path dir_;
-};
+class RunTest : public cli_test::RunDirTest {};
 
 namespace {
 

@@ -288,6 +288,8 @@ with a message naming the keyword, rather than the keyword being silently ignore
 
 }  // namespace
 
+std::string schema_bounds_text(const json& property) { return bound_text(ojson(property)); }
+
 std::string config_reference_markdown() {
   const ojson& schema = case_schema_in_order();
   std::ostringstream out;

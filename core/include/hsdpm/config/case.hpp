@@ -52,6 +52,10 @@ LoadedCase resolve_case(json document, const std::filesystem::path& base_dir,
 // case_schema(); resolve_case calls it. Throws InputError naming the key.
 void check_case(json& document, const std::filesystem::path& base_dir);
 
+// The bounds of a number in a schema, as docs/config.md and `hsdpm plugins describe` print them:
+// "[0, 1]", "> 0", "<= 10", or "" when it has none.
+std::string schema_bounds_text(const json& property);
+
 // docs/config.md as generated from case_schema().
 std::string config_reference_markdown();
 
