@@ -2,6 +2,7 @@
 # overrides, case validation and the generated config reference.
 hsdpm_add_gtest(hsdpm_unit_config
   SOURCES test_schema.cpp test_suggest.cpp test_overrides.cpp test_case.cpp test_config_docs.cpp
+          test_paper_configs.cpp
   LABELS unit)
 
 # docs/config.md is generated from the case schema: `cmake --build BUILD --target hsdpm_update_config_docs`

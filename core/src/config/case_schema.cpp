@@ -26,6 +26,11 @@ const char* const kCaseSchema = R"json(
       "type": "string",
       "description": "Name of the case (run directory, study summary). Default: the case file's name without its extension (\"case\" for a case built in memory)."
     },
+    "description": {
+      "type": "string",
+      "default": "",
+      "description": "Free text saying what the case is (source, purpose); copied to case.resolved.json, not used by the simulation."
+    },
     "domain": {
       "type": "object",
       "additionalProperties": false,
