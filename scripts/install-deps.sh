@@ -8,6 +8,8 @@ packages=(
   nlohmann-json3-dev libcli11-dev                         # case files, the command line
   libgtest-dev libgmock-dev libbenchmark-dev              # tests and benchmarks
   libeigen3-dev                                           # linear algebra
+  python3-numpy python3-matplotlib                        # tools/hsdpm_plot.py (plots, statistics)
+  libsundials-dev                                         # KINSOL (the kinsol gas solver)
 )
 
 missing=()
