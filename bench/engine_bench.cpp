@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <memory>
 
 #include "hsdpm/collisions/engine.hpp"
@@ -24,8 +25,11 @@ std::unique_ptr<hsdpm::plugin::CollisionModel> model(const char* name, const nlo
   return std::make_unique<hsdpm::plugin::CollisionModel>(*registry().find(HSDPM_KIND_COLLISION, name), params);
 }
 
+// Process CPU time [s]: on a shared machine wall time also counts the other processes.
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
 void report(benchmark::State& state, const hsdpm::EngineCounters& before, const hsdpm::EngineCounters& after,
-            double seconds, size_t n) {
+            double seconds, double cpu, size_t n) {
   const double collisions = static_cast<double>(after.collisions_particle_particle + after.collisions_particle_wall -
                                                 before.collisions_particle_particle - before.collisions_particle_wall);
   const double steps = static_cast<double>(after.steps - before.steps);
@@ -33,6 +37,11 @@ void report(benchmark::State& state, const hsdpm::EngineCounters& before, const 
   state.counters["ns_per_collision"] = 1e9 * seconds / collisions;
   state.counters["collisions_per_particle_step"] = collisions / (steps * n);
   state.counters["us_per_step"] = 1e6 * seconds / steps;
+  state.counters["cpu_collisions_per_s"] = collisions / cpu;
+  state.counters["cpu_ns_per_collision"] = 1e9 * cpu / collisions;
+  state.counters["rebuilds_per_step"] = static_cast<double>(after.neighbor_rebuilds - before.neighbor_rebuilds) / steps;
+  state.counters["predictions_per_collision"] =
+      static_cast<double>(after.events_scheduled - before.events_scheduled) / std::max(collisions, 1.0);
   state.counters["tc_fraction"] =
       static_cast<double>(after.tc_elastic - before.tc_elastic) / std::max(collisions, 1.0);
 }
@@ -74,12 +83,13 @@ void BM_DenseDisks(benchmark::State& state) {
   const double target = std::max(2e5, 20.0 * n);
   for (auto _ : state) {
     const auto before = engine.counters();
+    const double cpu_start = cpu_seconds();
     const auto start = std::chrono::steady_clock::now();
     while (static_cast<double>(engine.counters().collisions_particle_particle - before.collisions_particle_particle) < target)
       engine.advance(dt);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     state.SetIterationTime(seconds);
-    report(state, before, engine.counters(), seconds, n);
+    report(state, before, engine.counters(), seconds, cpu_seconds() - cpu_start, n);
   }
   state.counters["particles"] = static_cast<double>(n);
 }
@@ -109,25 +119,29 @@ void BM_PouredBed(benchmark::State& state) {
     auto pp = model("wang_mason", {{"restitution", 0.9}, {"friction", 0.3}});
     auto pw = model("wang_mason", {{"restitution", 0.9}, {"friction", 0.3}});
     hsdpm::CollisionEngine engine(p, settings, *pp, *pw);
+    const double cpu_start = cpu_seconds();
     const auto start = std::chrono::steady_clock::now();
     hsdpm::EngineCounters at_rest{};
-    double rest_start = 0.0;
+    double rest_start = 0.0, rest_cpu_start = 0.0;
     for (int step = 0; step < 4000; ++step) {
       for (size_t i = 0; i < p.size(); ++i) p.v[1][i] -= 9.81 * 1e-4;
       engine.advance(1e-4);
       if (step == 2999) {
         at_rest = engine.counters();
         rest_start = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        rest_cpu_start = cpu_seconds();
       }
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     state.SetIterationTime(seconds);
-    report(state, hsdpm::EngineCounters{}, engine.counters(), seconds, p.size());
+    const double cpu_end = cpu_seconds();
+    report(state, hsdpm::EngineCounters{}, engine.counters(), seconds, cpu_end - cpu_start, p.size());
     // The last 0.1 s, with the bed at rest.
     const auto& end = engine.counters();
     const double rest_collisions = static_cast<double>(end.collisions_particle_particle + end.collisions_particle_wall -
                                                        at_rest.collisions_particle_particle - at_rest.collisions_particle_wall);
     state.counters["at_rest_collisions_per_s"] = rest_collisions / (seconds - rest_start);
+    state.counters["at_rest_cpu_collisions_per_s"] = rest_collisions / (cpu_end - rest_cpu_start);
     state.counters["at_rest_collisions_per_particle_step"] = rest_collisions / (1000.0 * p.size());
     state.counters["max_collisions_per_particle_step"] = static_cast<double>(end.max_collisions_per_particle_step);
   }

@@ -2,7 +2,9 @@
 // and wall bounces move particles exactly to the collision time (closed-form positions to 1e-12),
 // the collision time agrees with a brute-force root search, an elastic frictionless gas conserves
 // energy and momentum over a million collisions and relaxes to the 2D Maxwell-Boltzmann speed
-// distribution, and pairs across a periodic side collide. The poured bed is in test_engine_pour.cpp.
+// distribution, and pairs across a periodic side collide; the engine's internal (spatially sorted)
+// order of the particles is invisible to the caller, and velocities the caller changes between
+// steps are used. The poured bed is in test_engine_pour.cpp.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -207,4 +209,94 @@ TEST(Engine, ElasticGasConservesEnergyAndRelaxesToMaxwellBoltzmann) {
   EXPECT_LT(ks, 1.63 / std::sqrt(double(speeds.size()))) << "not Maxwell-Boltzmann";
   // ... and it is far from the initial single-speed state (where D would be ~0.6).
   EXPECT_GT(speeds.back() / speeds.front(), 10.0);
+}
+
+TEST(Engine, IndexOrderOfTheParticlesDoesNotChangeThePhysics) {
+  // The engine sorts its own copy of the particles by cell and writes Particles back in its index
+  // order. The same 900 disks (random sizes 3-5 mm, random velocities, e = 0.9, mu = 0.3, walls,
+  // a gravity kick before every step) stored in two index orders, one a random permutation of the
+  // other, must give the same state for every particle after 300 steps. Every prediction computes
+  // the same numbers from the same data whatever the order, so the states agree exactly, and
+  // 1e-12 m / 1e-12 m/s is a generous bound; only exactly simultaneous events could be taken in
+  // another order, and random positions make those improbable.
+  const int side = 30, n = side * side;
+  const json params = {{"restitution", 0.9}, {"friction", 0.3}};
+  Bed ordered(0.2, 0.2, "wang_mason", params), shuffled(0.2, 0.2, "wang_mason", params);
+  ordered.settings.contact_duration = shuffled.settings.contact_duration = 1e-5;
+  hsdpm::sdk::CounterRng rng(5, 0, 0);
+  struct Disk {
+    double x, y, vx, vy, d;
+  };
+  std::vector<Disk> disks;
+  const double pitch = 0.2 / side;
+  for (int j = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i) {
+      const double d = 0.003 + 0.002 * rng.uniform();
+      const double slack = pitch - d;
+      disks.push_back({(i + 0.5) * pitch + slack * (rng.uniform() - 0.5), (j + 0.5) * pitch + slack * (rng.uniform() - 0.5),
+                       rng.uniform() - 0.5, rng.uniform() - 0.5, d});
+    }
+  std::vector<int> perm(n);
+  for (int i = 0; i < n; ++i) perm[i] = i;
+  for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[static_cast<int>(rng.uniform() * (i + 1)) % (i + 1)]);
+  for (int i = 0; i < n; ++i) {
+    const Disk& a = disks[i];
+    const Disk& b = disks[perm[i]];
+    ordered.add(a.x, a.y, a.vx, a.vy, a.d);
+    shuffled.add(b.x, b.y, b.vx, b.vy, b.d);
+  }
+  auto& e1 = ordered.start();
+  auto& e2 = shuffled.start();
+  for (int step = 0; step < 300; ++step) {
+    for (int i = 0; i < n; ++i) {
+      ordered.p.v[1][i] -= 9.81 * 1e-4;
+      shuffled.p.v[1][i] -= 9.81 * 1e-4;
+    }
+    e1.advance(1e-4);
+    e2.advance(1e-4);
+  }
+  ASSERT_GT(e1.counters().collisions_particle_particle, 1000u);
+  EXPECT_EQ(e1.counters().collisions_particle_particle, e2.counters().collisions_particle_particle);
+  EXPECT_EQ(e1.counters().collisions_particle_wall, e2.counters().collisions_particle_wall);
+  for (int i = 0; i < n; ++i) {
+    const int k = perm[i];  // shuffled particle i is ordered particle perm[i]
+    EXPECT_NEAR(shuffled.p.r[0][i], ordered.p.r[0][k], 1e-12) << "particle " << k;
+    EXPECT_NEAR(shuffled.p.r[1][i], ordered.p.r[1][k], 1e-12) << "particle " << k;
+    EXPECT_NEAR(shuffled.p.v[0][i], ordered.p.v[0][k], 1e-12) << "particle " << k;
+    EXPECT_NEAR(shuffled.p.w[0][i], ordered.p.w[0][k], 1e-9) << "particle " << k;
+    EXPECT_EQ(shuffled.p.collisions[i], ordered.p.collisions[k]) << "particle " << k;
+    EXPECT_EQ(shuffled.p.t_local[i], 0.0);
+  }
+}
+
+TEST(Engine, AnEmptyBoxJustAdvancesTheClock) {
+  Bed s(0.15, 0.5, "frictionless", kElastic);
+  auto& engine = s.start();
+  engine.advance(0.01);
+  EXPECT_DOUBLE_EQ(engine.time(), 0.01);
+  EXPECT_EQ(engine.counters().steps, 1u);
+  EXPECT_EQ(engine.counters().collisions_particle_particle + engine.counters().collisions_particle_wall, 0u);
+}
+
+TEST(Engine, VelocitiesChangedBetweenStepsAreUsed) {
+  // The caller owns the velocities between steps: a particle stopped after one step and sent the
+  // other way must follow its new velocity exactly (no stale prediction survives a step).
+  Bed s(0.15, 0.5, "frictionless", kElastic);
+  s.add(0.05, 0.2, 1.0, 0.0, 0.004);
+  s.add(0.10, 0.2, 0.0, 0.0, 0.004);
+  auto& engine = s.start();
+  engine.advance(0.01);  // particle 0 at 0.06, still 36 mm from particle 1
+  EXPECT_NEAR(s.p.r[0][0], 0.06, 1e-12);
+  s.p.v[0][0] = -2.0;
+  engine.advance(0.01);
+  EXPECT_NEAR(s.p.r[0][0], 0.04, 1e-12);
+  EXPECT_EQ(engine.counters().collisions_particle_particle, 0u);
+  s.p.v[0][0] = 0.0;
+  s.p.v[0][1] = -2.0;  // closes the 56 mm gap in 28 ms, then particle 0 takes the speed
+  engine.advance(0.04);
+  EXPECT_EQ(engine.counters().collisions_particle_particle, 1u);
+  EXPECT_DOUBLE_EQ(s.p.v[0][0], -2.0);
+  EXPECT_DOUBLE_EQ(s.p.v[0][1], 0.0);
+  EXPECT_NEAR(s.p.r[0][0], 0.04 - 2.0 * (0.04 - 0.028), 1e-12);
+  EXPECT_NEAR(s.p.r[0][1], 0.10 - 2.0 * 0.028, 1e-12);
 }

@@ -4,16 +4,20 @@
 // in time order. The structure follows what the step costs:
 //  - the external-force kick before each step changes every velocity, so no prediction survives
 //    from one step to the next; each step starts with one sweep over the neighbour list that
-//    schedules only the pairs (and walls) that meet within this step;
+//    schedules only the pairs (and walls) that meet within this step. A square-root-free bound on
+//    how far a gap can close within the step rejects almost every pair before the root is taken;
 //  - the calendar is Hoomans' collision list: each particle stores only its earliest event (time
-//    and partner) within the step, and an indexed binary heap over the particles, ordered by those
-//    times, gives the next collision. After a collision the two partners, and every neighbour whose
-//    stored partner was one of them, predict their earliest event again; the heap holds N entries
-//    and no stale ones;
+//    and partner) within the step, and an indexed 4-ary heap holds the particles that have one,
+//    ordered by those times. After a collision the two partners, and every neighbour whose stored
+//    partner was one of them, predict their earliest event again; the heap holds no stale events;
 //  - particle states are delayed: a particle's position is stored at its own local time within
 //    the step and only brought forward when it collides or the step ends;
-//  - the Verlet neighbour list (built from a cell list, with a skin) is rebuilt only when the
-//    displacement since the last build could let an unlisted pair meet within this step.
+//  - the engine works on its own copy of the particle state, sorted by cell (cells along a Morton
+//    curve) whenever the Verlet neighbour list (built from a cell list, with a skin) is rebuilt,
+//    so that neighbours are close in memory; Particles keeps its index order, is read at the
+//    start of every step and written back at its end.
+//    The list is rebuilt only when the displacement since the last build could let an unlisted
+//    pair meet within this step.
 #include "hsdpm/collisions/engine.hpp"
 
 #include <algorithm>
@@ -24,6 +28,10 @@
 
 #include "hsdpm/collisions/kinematics.hpp"
 #include "hsdpm/error.hpp"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace hsdpm {
 
@@ -37,63 +45,178 @@ constexpr double kOverlapTolerance = 1e-9;
 
 constexpr int32_t kNoPartner = std::numeric_limits<int32_t>::min();
 
-// A binary min-heap of particle indices ordered by key[i], with each particle's place in the heap
-// known, so that changing one particle's key costs O(log N) (Rapaport 1980).
-class IndexedHeap {
+// The gap test of the sweep and of every prediction. Along straight lines the distance |r + v s|
+// is convex in s, so it never falls faster than its initial rate r.v / |r|; a pair at distance
+// |r| >= sigma can therefore reach sigma within the horizon h only if
+//   r^2 - sigma^2 <= -(r.v) h (|r| + sigma) / |r| <= -2 (r.v) h.
+// The factor is slightly above 2 so that round-off never rejects a pair the root would keep
+// (the root itself decides; this only skips pairs that cannot meet). Overlapping approaching
+// pairs (r^2 < sigma^2) always pass. The test gap <= -kGapBound h (r.v) alone also rejects every
+// receding pair that does not overlap, so the hot loops need one well-predicted branch per pair
+// instead of an unpredictable sign test.
+constexpr double kGapBound = 2.0 * (1.0 + 1e-9);
+
+// The minimum image in the hot loops, without branches: box length and half of it per direction
+// (0 and +inf in a wall-bounded direction, where nothing changes). Positions are wrapped into the
+// box at the end of every step and move less than the neighbour range within one, so a separation
+// is never off by more than one box length.
+struct Image {
+  double box[2] = {0.0, 0.0};
+  double half[2] = {kInf, kInf};
+  inline void wrap(double* dr) const {
+    for (int k = 0; k < 2; ++k) dr[k] += (dr[k] < -half[k] ? box[k] : 0.0) - (dr[k] > half[k] ? box[k] : 0.0);
+  }
+};
+
+// Two doubles (x and y) in one SSE2 register where there is one (every x86-64), so that the pair
+// loops do both components in one instruction; the same operations in the same order as the
+// scalar code, hence the same results bit for bit.
+#if defined(__SSE2__)
+struct V2 {
+  __m128d v;
+  static V2 load(const double* p) { return {_mm_loadu_pd(p)}; }
+  static V2 make(double x, double y) { return {_mm_set_pd(y, x)}; }
+  static V2 splat(double a) { return {_mm_set1_pd(a)}; }
+  friend V2 operator+(V2 a, V2 b) { return {_mm_add_pd(a.v, b.v)}; }
+  friend V2 operator-(V2 a, V2 b) { return {_mm_sub_pd(a.v, b.v)}; }
+  friend V2 operator*(V2 a, V2 b) { return {_mm_mul_pd(a.v, b.v)}; }
+  // x + y
+  double sum() const { return _mm_cvtsd_f64(_mm_add_sd(v, _mm_unpackhi_pd(v, v))); }
+  // Image::wrap on both components.
+  V2 wrapped(V2 half, V2 neg_half, V2 box) const {
+    const __m128d up = _mm_and_pd(_mm_cmplt_pd(v, neg_half.v), box.v);
+    const __m128d down = _mm_and_pd(_mm_cmpgt_pd(v, half.v), box.v);
+    return {_mm_add_pd(v, _mm_sub_pd(up, down))};
+  }
+};
+#else
+struct V2 {
+  double x, y;
+  static V2 load(const double* p) { return {p[0], p[1]}; }
+  static V2 make(double x, double y) { return {x, y}; }
+  static V2 splat(double a) { return {a, a}; }
+  friend V2 operator+(V2 a, V2 b) { return {a.x + b.x, a.y + b.y}; }
+  friend V2 operator-(V2 a, V2 b) { return {a.x - b.x, a.y - b.y}; }
+  friend V2 operator*(V2 a, V2 b) { return {a.x * b.x, a.y * b.y}; }
+  double sum() const { return x + y; }
+  V2 wrapped(V2 half, V2 neg_half, V2 box) const {
+    return {x + ((x < neg_half.x ? box.x : 0.0) - (x > half.x ? box.x : 0.0)),
+            y + ((y < neg_half.y ? box.y : 0.0) - (y > half.y ? box.y : 0.0))};
+  }
+};
+#endif
+
+// A 4-ary min-heap of the particles that have an event in this step, ordered by event time, with
+// each particle's place in the heap known, so that changing, adding or removing one particle's
+// event costs O(log n) (an indexed heap as in Rapaport 1980). The times live in the heap nodes,
+// next to the index, so a sift touches one array; four children per node halve the depth of a
+// binary heap, and the four children of a node share one or two cache lines.
+class EventHeap {
  public:
-  void build(const std::vector<double>& key) {
-    const uint32_t n = static_cast<uint32_t>(key.size());
-    heap_.resize(n);
-    place_.resize(n);
-    for (uint32_t i = 0; i < n; ++i) heap_[i] = place_[i] = i;
-    for (uint32_t h = n / 2; h-- > 0;) down(key, h);
+  void reset(uint32_t n) {
+    place_.assign(n, kAbsent);
+    heap_.clear();
+  }
+  // Builds the heap from every particle with a finite time.
+  void build(const std::vector<double>& time) {
+    const uint32_t n = static_cast<uint32_t>(time.size());
+    place_.assign(n, kAbsent);
+    heap_.clear();
+    for (uint32_t i = 0; i < n; ++i)
+      if (time[i] < kInf) {
+        place_[i] = static_cast<uint32_t>(heap_.size());
+        heap_.push_back({time[i], i});
+      }
+    for (uint32_t h = static_cast<uint32_t>(heap_.size()) / kArity + 1; h-- > 0;)
+      if (h < heap_.size()) down(h);
   }
   bool empty() const { return heap_.empty(); }
-  uint32_t top() const { return heap_.front(); }
-  // Restores the order after key[i] changed.
-  void update(const std::vector<double>& key, uint32_t i) {
-    const uint32_t h = place_[i];
-    if (h > 0 && key[heap_[(h - 1) / 2]] > key[i]) up(key, h);
-    else down(key, h);
+  uint32_t top() const { return heap_.front().i; }
+  double top_time() const { return heap_.front().t; }
+  // Particle i's event time is now t (+inf: none).
+  void set(uint32_t i, double t) {
+    uint32_t h = place_[i];
+    if (h == kAbsent) {
+      if (!(t < kInf)) return;
+      h = static_cast<uint32_t>(heap_.size());
+      heap_.push_back({t, i});
+      place_[i] = h;
+      up(h);
+      return;
+    }
+    if (!(t < kInf)) {
+      remove(h);
+      return;
+    }
+    const double old = heap_[h].t;
+    heap_[h].t = t;
+    if (t < old) up(h);
+    else down(h);
   }
 
  private:
-  void swap_places(uint32_t a, uint32_t b) {
-    std::swap(heap_[a], heap_[b]);
-    place_[heap_[a]] = a;
-    place_[heap_[b]] = b;
+  static constexpr uint32_t kAbsent = std::numeric_limits<uint32_t>::max();
+  static constexpr uint32_t kArity = 4;
+  struct Node {
+    double t;
+    uint32_t i;
+  };
+  void remove(uint32_t h) {
+    place_[heap_[h].i] = kAbsent;
+    const Node last = heap_.back();
+    heap_.pop_back();
+    if (h == heap_.size()) return;
+    const double old = heap_[h].t;
+    heap_[h] = last;
+    place_[last.i] = h;
+    if (last.t < old) up(h);
+    else down(h);
   }
-  void up(const std::vector<double>& key, uint32_t h) {
+  void up(uint32_t h) {
+    const Node node = heap_[h];
     while (h > 0) {
-      const uint32_t parent = (h - 1) / 2;
-      if (!(key[heap_[h]] < key[heap_[parent]])) break;
-      swap_places(h, parent);
+      const uint32_t parent = (h - 1) / kArity;
+      if (!(node.t < heap_[parent].t)) break;
+      heap_[h] = heap_[parent];
+      place_[heap_[h].i] = h;
       h = parent;
     }
+    heap_[h] = node;
+    place_[node.i] = h;
   }
-  void down(const std::vector<double>& key, uint32_t h) {
+  void down(uint32_t h) {
     const uint32_t n = static_cast<uint32_t>(heap_.size());
+    const Node node = heap_[h];
     for (;;) {
-      const uint32_t l = 2 * h + 1, r = l + 1;
-      uint32_t m = h;
-      if (l < n && key[heap_[l]] < key[heap_[m]]) m = l;
-      if (r < n && key[heap_[r]] < key[heap_[m]]) m = r;
-      if (m == h) return;
-      swap_places(h, m);
+      const uint32_t first = kArity * h + 1;
+      if (first >= n) break;
+      const uint32_t last = std::min(first + kArity, n);
+      uint32_t m = first;
+      for (uint32_t c = first + 1; c < last; ++c) m = heap_[c].t < heap_[m].t ? c : m;
+      if (!(heap_[m].t < node.t)) break;
+      heap_[h] = heap_[m];
+      place_[heap_[h].i] = h;
       h = m;
     }
+    heap_[h] = node;
+    place_[node.i] = h;
   }
-  std::vector<uint32_t> heap_;
+  std::vector<Node> heap_;
   std::vector<uint32_t> place_;
 };
 
-// Particles bucketed into a uniform grid of cells at least `range` on a side; visits every pair in
-// the same or adjacent cells once (periodic directions wrap).
+// Particles bucketed into a uniform grid of cells at least `range` on a side (row-major cells,
+// items of a cell contiguous). Periodic directions wrap.
 struct CellList {
   std::array<int, kDim> n_cells{};
   std::array<double, kDim> cell_size{};
-  std::vector<uint32_t> cell_start;
-  std::vector<uint32_t> cell_items;
+  // Cells are traversed in the order of rank (cell -> position): row by row, or along a Morton
+  // (Z-order) curve, which keeps the cells around any cell close together in that order.
+  std::vector<uint32_t> rank;
+  std::vector<uint32_t> by_rank;  // position -> cell
+  bool morton = false;
+  std::vector<uint32_t> cell_start;  // by position: items of the cell at position q are
+  std::vector<uint32_t> cell_items;  // cell_items[cell_start[q] .. cell_start[q + 1])
   std::vector<uint32_t> cell_of;
 
   int cell_coord(double x, int k, const EngineSettings& s) const {
@@ -107,57 +230,98 @@ struct CellList {
     return c;
   }
 
-  void build(const Particles& p, const EngineSettings& s, double range) {
-    size_t total = 1;
+  size_t total() const { return cell_start.size() - 1; }
+  uint32_t begin(size_t c) const { return cell_start[rank[c]]; }
+  uint32_t end(size_t c) const { return cell_start[rank[c] + 1]; }
+
+  static uint64_t spread_bits(uint64_t x) {  // bit k of x to bit 2k
+    x &= 0xFFFFFFFFull;
+    x = (x | (x << 16)) & 0x0000FFFF0000FFFFull;
+    x = (x | (x << 8)) & 0x00FF00FF00FF00FFull;
+    x = (x | (x << 4)) & 0x0F0F0F0F0F0F0F0Full;
+    x = (x | (x << 2)) & 0x3333333333333333ull;
+    x = (x | (x << 1)) & 0x5555555555555555ull;
+    return x;
+  }
+
+  void set_order(size_t cells, bool z_order) {
+    if (rank.size() == cells && z_order == morton) return;  // the grid is unchanged
+    morton = z_order;
+    by_rank.resize(cells);
+    for (size_t c = 0; c < cells; ++c) by_rank[c] = static_cast<uint32_t>(c);
+    if (z_order) {
+      std::vector<uint64_t> key(cells);
+      for (size_t c = 0; c < cells; ++c)
+        key[c] = spread_bits(c % n_cells[0]) | (spread_bits(c / n_cells[0]) << 1);
+      std::sort(by_rank.begin(), by_rank.end(), [&](uint32_t a, uint32_t b) { return key[a] < key[b]; });
+    }
+    rank.resize(cells);
+    for (size_t q = 0; q < cells; ++q) rank[by_rank[q]] = static_cast<uint32_t>(q);
+  }
+
+  // pos(i, k): coordinate k of item i.
+  template <class Pos>
+  void build(uint32_t n, Pos&& pos, const EngineSettings& s, double range, bool z_order) {
+    size_t cells = 1;
+    std::array<int, kDim> before = n_cells;
     for (int k = 0; k < kDim; ++k) {
       n_cells[k] = std::max(1, static_cast<int>(std::floor(s.box[k] / std::max(range, 1e-300))));
       n_cells[k] = std::min(n_cells[k], 1 << 20);
       cell_size[k] = s.box[k] / n_cells[k];
-      total *= static_cast<size_t>(n_cells[k]);
+      cells *= static_cast<size_t>(n_cells[k]);
     }
-    cell_start.assign(total + 1, 0);
-    cell_of.resize(p.size());
-    for (uint32_t i = 0; i < p.size(); ++i) {
+    if (before != n_cells) rank.clear();
+    set_order(cells, z_order);
+    cell_start.assign(cells + 1, 0);
+    cell_of.resize(n);
+    for (uint32_t i = 0; i < n; ++i) {
       size_t c = 0;
-      for (int k = kDim - 1; k >= 0; --k) c = c * n_cells[k] + cell_coord(p.r[k][i], k, s);
+      for (int k = kDim - 1; k >= 0; --k) c = c * n_cells[k] + cell_coord(pos(i, k), k, s);
       cell_of[i] = static_cast<uint32_t>(c);
-      ++cell_start[c + 1];
+      ++cell_start[rank[c] + 1];
     }
-    for (size_t c = 0; c < total; ++c) cell_start[c + 1] += cell_start[c];
-    cell_items.resize(p.size());
+    for (size_t q = 0; q < cells; ++q) cell_start[q + 1] += cell_start[q];
+    cell_items.resize(n);
     std::vector<uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-    for (uint32_t i = 0; i < p.size(); ++i) cell_items[fill[cell_of[i]]++] = i;
+    for (uint32_t i = 0; i < n; ++i) cell_items[fill[rank[cell_of[i]]]++] = i;
   }
 
+  // The distinct cells adjacent to cell c, c included (a periodic direction with fewer than 3
+  // cells wraps onto itself; each neighbour must be visited once). Returns how many.
+  int adjacent(size_t c, const EngineSettings& s, size_t* out) const {
+    static_assert(kDim == 2, "the cell neighbourhood below is written for 2D");
+    const int cx = static_cast<int>(c % n_cells[0]), cy = static_cast<int>(c / n_cells[0]);
+    std::array<int, 3> xs{}, ys{};
+    int nx = 0, ny = 0;
+    for (int d = -1; d <= 1; ++d) {
+      int x = cx + d;
+      if (s.periodic[0]) x = (x % n_cells[0] + n_cells[0]) % n_cells[0];
+      if (x >= 0 && x < n_cells[0] && std::find(xs.begin(), xs.begin() + nx, x) == xs.begin() + nx) xs[nx++] = x;
+      int y = cy + d;
+      if (s.periodic[1]) y = (y % n_cells[1] + n_cells[1]) % n_cells[1];
+      if (y >= 0 && y < n_cells[1] && std::find(ys.begin(), ys.begin() + ny, y) == ys.begin() + ny) ys[ny++] = y;
+    }
+    int count = 0;
+    for (int iy = 0; iy < ny; ++iy)
+      for (int ix = 0; ix < nx; ++ix) out[count++] = static_cast<size_t>(ys[iy]) * n_cells[0] + xs[ix];
+    return count;
+  }
+
+  // Visits every pair of items in the same or adjacent cells once.
   template <class Visit>
   void for_each_close_pair(const EngineSettings& s, Visit&& visit) const {
-    static_assert(kDim == 2, "the cell sweep below is written for 2D");
-    std::array<int, 3> xs{}, ys{};
-    for (int cy = 0; cy < n_cells[1]; ++cy)
-      for (int cx = 0; cx < n_cells[0]; ++cx) {
-        const size_t c = static_cast<size_t>(cy) * n_cells[0] + cx;
-        // Distinct neighbouring cells (a periodic direction with fewer than 3 cells wraps onto
-        // itself; each neighbour must be visited once).
-        int nx = 0, ny = 0;
-        for (int d = -1; d <= 1; ++d) {
-          int x = cx + d;
-          if (s.periodic[0]) x = (x % n_cells[0] + n_cells[0]) % n_cells[0];
-          if (x >= 0 && x < n_cells[0] && std::find(xs.begin(), xs.begin() + nx, x) == xs.begin() + nx) xs[nx++] = x;
-          int y = cy + d;
-          if (s.periodic[1]) y = (y % n_cells[1] + n_cells[1]) % n_cells[1];
-          if (y >= 0 && y < n_cells[1] && std::find(ys.begin(), ys.begin() + ny, y) == ys.begin() + ny) ys[ny++] = y;
+    size_t around[9];
+    for (size_t c = 0; c < total(); ++c) {
+      const int count = adjacent(c, s, around);
+      for (int m = 0; m < count; ++m) {
+        const size_t o = around[m];
+        if (o < c) continue;  // each pair of cells once
+        for (uint32_t a = begin(c); a < end(c); ++a) {
+          const uint32_t i = cell_items[a];
+          for (uint32_t b = (o == c ? a + 1 : begin(o)); b < end(o); ++b) visit(i, cell_items[b]);
         }
-        for (int iy = 0; iy < ny; ++iy)
-          for (int ix = 0; ix < nx; ++ix) {
-            const size_t o = static_cast<size_t>(ys[iy]) * n_cells[0] + xs[ix];
-            if (o < c) continue;  // each pair of cells once
-            for (uint32_t a = cell_start[c]; a < cell_start[c + 1]; ++a) {
-              const uint32_t i = cell_items[a];
-              for (uint32_t b = (o == c ? a + 1 : cell_start[o]); b < cell_start[o + 1]; ++b)
-                visit(i, cell_items[b]);
-            }
-          }
       }
+    }
   }
 };
 
@@ -174,20 +338,44 @@ struct CollisionEngine::Impl {
   double skin = 0.0;       // configured skin
   double list_skin = 0.0;  // skin of the current lists (>= skin)
   double d_max = 0.0;
+  bool periodic = false;   // periodic in any direction
+  Image image;
+
+  // Everything below is indexed by slot: the engine's own order of the particles, sorted by cell
+  // at every neighbour-list build. order[slot] is the particle's index in Particles.
+  std::vector<uint32_t> order;
+  std::vector<uint32_t> slot_of;
+
+  // The packed copy of what every prediction reads (position, velocity, local time, radius: one
+  // 48-byte record per particle), so that visiting a neighbour touches one cache line instead of
+  // six arrays. Loaded from Particles at the start of a step, written back at its end.
+  struct Hot {
+    double x, y, vx, vy, t, radius;
+  };
+  static_assert(kDim == 2, "the packed step state is written out for 2D");
+  std::vector<Hot> hot;
+  std::vector<Hot> hot_scratch;
+  // What a collision reads besides Hot and never changes: one 32-byte record per slot, gathered
+  // from Particles at every list build. Spins, clocks and collision counts stay in Particles.
+  struct Cold {
+    double inv_m, inv_i, mass, pad;
+  };
+  std::vector<Cold> cold;
+
   // Verlet lists, CSR: neighbours of i are nbr[nbr_start[i] .. nbr_start[i + 1]), both directions.
   std::vector<uint32_t> nbr_start;
   std::vector<uint32_t> nbr;
   // The same pairs once each (j > i), for the sweep at the start of a step.
   std::vector<uint32_t> half_start;
   std::vector<uint32_t> half_nbr;
-  std::array<std::vector<double>, kDim> r_at_build;
+  std::vector<double> build_x, build_y;  // positions at the last build
   bool lists_valid = false;
 
   // The collision list: earliest event of each particle within the step (time, partner: a
-  // particle >= 0, a wall -(1 + wall index), kNoPartner with time +inf).
+  // particle's slot >= 0, a wall -(1 + wall index), kNoPartner with time +inf).
   std::vector<double> event_time;
   std::vector<int32_t> event_partner;
-  IndexedHeap calendar;
+  EventHeap calendar;
   std::vector<uint32_t> step_collisions;  // per particle, this step
   std::vector<uint32_t> touched;          // particles with step_collisions > 0
 
@@ -196,12 +384,23 @@ struct CollisionEngine::Impl {
   Impl(Particles& particles, const EngineSettings& settings, EngineCounters& c,
        const plugin::CollisionModel& pp, const plugin::CollisionModel& pw)
       : p(particles), s(settings), counters(c), pp_model(pp), pw_model(pw) {
-    d_max = p.size() > 0 ? p.largest_diameter() : 0.0;
+    const uint32_t n = static_cast<uint32_t>(p.size());
+    d_max = n > 0 ? p.largest_diameter() : 0.0;
     skin = s.skin > 0.0 ? s.skin : 0.25 * d_max;
     for (int k = 0; k < kDim; ++k) half_box[k] = 0.5 * s.box[k];
-    event_time.assign(p.size(), kInf);
-    event_partner.assign(p.size(), kNoPartner);
-    step_collisions.assign(p.size(), 0);
+    periodic = s.periodic[0] || s.periodic[1];
+    for (int k = 0; k < kDim; ++k)
+      if (s.periodic[k]) {
+        image.box[k] = s.box[k];
+        image.half[k] = half_box[k];
+      }
+    order.resize(n);
+    slot_of.resize(n);
+    for (uint32_t i = 0; i < n; ++i) order[i] = slot_of[i] = i;
+    event_time.assign(n, kInf);
+    event_partner.assign(n, kNoPartner);
+    step_collisions.assign(n, 0);
+    calendar.reset(n);
     for (int k = 0; k < kDim; ++k)
       if (s.periodic[k] && s.box[k] <= 2.0 * (d_max + skin))
         throw InputError("domain: a periodic direction must be longer than twice the largest diameter plus "
@@ -219,29 +418,53 @@ struct CollisionEngine::Impl {
       }
   }
 
-  // During a step the engine works on a packed copy of what every prediction reads (position,
-  // velocity, local time, radius: one 48-byte record per particle), so that visiting a neighbour
-  // touches one cache line instead of six arrays; Particles is written back at the end of the step.
-  struct Hot {
-    double x, y, vx, vy, t, radius;
-  };
-  static_assert(kDim == 2, "the packed step state is written out for 2D");
-  std::vector<Hot> hot;
-
+  // Reads the particles into the packed state, in slot order. The loop runs over Particles in its
+  // own order (sequential reads, one scattered 48-byte write per particle).
   void load_hot() {
-    hot.resize(p.size());
-    for (uint32_t i = 0; i < p.size(); ++i)
-      hot[i] = {p.r[0][i], p.r[1][i], p.v[0][i], p.v[1][i], 0.0, p.radius[i]};
+    const uint32_t n = static_cast<uint32_t>(p.size());
+    hot.resize(n);
+    const double *x = p.r[0].data(), *y = p.r[1].data(), *vx = p.v[0].data(), *vy = p.v[1].data();
+    const double* radius = p.radius.data();
+    for (uint32_t i = 0; i < n; ++i) hot[slot_of[i]] = {x[i], y[i], vx[i], vy[i], 0.0, radius[i]};
   }
 
-  void store_hot() {
-    for (uint32_t i = 0; i < p.size(); ++i) {
-      p.r[0][i] = hot[i].x;
-      p.r[1][i] = hot[i].y;
-      p.v[0][i] = hot[i].vx;
-      p.v[1][i] = hot[i].vy;
-      p.t_local[i] = 0.0;
+  // Moves every particle to the end of the step, wraps periodic positions and writes the packed
+  // state back to Particles.
+  void finish_step(double dt) {
+    const uint32_t n = static_cast<uint32_t>(p.size());
+    for (uint32_t k = 0; k < n; ++k) {
+      Hot& h = hot[k];
+      const double lag = dt - h.t;
+      h.x += h.vx * lag;
+      h.y += h.vy * lag;
+      h.t = 0.0;
     }
+    // A particle moves less than a box length in a step: one shift puts it back in [0, box).
+    if (s.periodic[0]) {
+      const double box = s.box[0];
+      for (uint32_t k = 0; k < n; ++k) {
+        double& x = hot[k].x;
+        x += (x < 0.0 ? box : 0.0) - (x >= box ? box : 0.0);
+        if (x < 0.0 || x >= box) x -= box * std::floor(x / box);  // placed far outside by the caller
+      }
+    }
+    if (s.periodic[1]) {
+      const double box = s.box[1];
+      for (uint32_t k = 0; k < n; ++k) {
+        double& y = hot[k].y;
+        y += (y < 0.0 ? box : 0.0) - (y >= box ? box : 0.0);
+        if (y < 0.0 || y >= box) y -= box * std::floor(y / box);
+      }
+    }
+    double *x = p.r[0].data(), *y = p.r[1].data(), *vx = p.v[0].data(), *vy = p.v[1].data();
+    for (uint32_t i = 0; i < n; ++i) {
+      const Hot& h = hot[slot_of[i]];
+      x[i] = h.x;
+      y[i] = h.y;
+      vx[i] = h.vx;
+      vy[i] = h.vy;
+    }
+    std::fill(p.t_local.begin(), p.t_local.end(), 0.0);
   }
 
   // Brings particle i's delayed state forward to step time t.
@@ -259,78 +482,120 @@ struct CollisionEngine::Impl {
 
   // Builds the lists with the configured skin, widened so that they hold for about two steps when
   // particles are fast (measured on the elastic gas test: rebuilding every step, or holding lists
-  // for many steps with a wide skin, are both slower).
-  void rebuild_neighbor_lists(double dt) {
+  // for many steps with a wide skin, are both slower; re-measured on the dense-disk benchmark
+  // after the gap test made distant neighbours cheap: 6 and 8 x v_max dt equal, 4 and 12 x slower).
+  // Sorts the slots by cell first.
+  void rebuild_neighbor_lists(double dt, double v_max) {
     const uint32_t n = static_cast<uint32_t>(p.size());
-    list_skin = std::max(skin, 8.0 * max_speed() * dt);
+    list_skin = std::max(skin, 8.0 * v_max * dt);
     for (int k = 0; k < kDim; ++k)
       if (s.periodic[k] && s.box[k] <= 2.0 * (d_max + list_skin))
-        throw RunError("a particle at " + std::to_string(max_speed()) + " m/s flies too far in one step of " +
+        throw RunError("a particle at " + std::to_string(v_max) + " m/s flies too far in one step of " +
                        std::to_string(dt) + " s for the periodic box: reduce time.step");
-    cells.build(p, s, d_max + list_skin);
-    std::vector<std::pair<uint32_t, uint32_t>> pairs;
-    pairs.reserve(static_cast<size_t>(n) * 4);
-    cells.for_each_close_pair(s, [&](uint32_t i, uint32_t j) {
-      double dr[kDim];
-      for (int k = 0; k < kDim; ++k) dr[k] = p.r[k][i] - p.r[k][j];
-      wrap_separation(dr);
-      const double range = p.radius[i] + p.radius[j] + list_skin;
-      double rr = 0.0;
-      for (int k = 0; k < kDim; ++k) rr += dr[k] * dr[k];
-      if (rr < range * range) pairs.emplace_back(i, j);
-    });
-    nbr_start.assign(n + 1, 0);
+    cells.build(n, [&](uint32_t i, int k) { return k == 0 ? hot[i].x : hot[i].y; }, s, d_max + list_skin, true);
+    // New slot m is old slot cells.cell_items[m]: the particles of one cell are contiguous, and
+    // cells follow each other along a Morton curve, so that the cells around any cell, and the
+    // particles in them, are close in memory.
+    hot_scratch.resize(n);
+    std::vector<uint32_t> new_order(n);
+    for (uint32_t m = 0; m < n; ++m) {
+      const uint32_t old = cells.cell_items[m];
+      hot_scratch[m] = hot[old];
+      new_order[m] = order[old];
+    }
+    hot.swap(hot_scratch);
+    order.swap(new_order);
+    cold.resize(n);
+    for (uint32_t m = 0; m < n; ++m) {
+      const uint32_t o = order[m];
+      slot_of[o] = m;
+      cold[m] = {p.inv_mass[o], p.inv_inertia[o], p.mass[o], 0.0};
+    }
+
+    // Each pair once, from its lower slot: cells earlier in the traversal hold only lower slots,
+    // so only the adjacent cells from the current one on are scanned (a pair across a periodic
+    // side is found from the earlier of its two cells). The half list comes out in slot order;
+    // the full list is scattered from it.
+    const Hot* h = hot.data();
     half_start.assign(n + 1, 0);
-    for (const auto& [i, j] : pairs) {
-      ++nbr_start[i + 1];
-      ++nbr_start[j + 1];
-      ++half_start[std::min(i, j) + 1];
+    const V2 half = V2::make(image.half[0], image.half[1]), neg_half = V2::splat(0.0) - half;
+    const V2 box = V2::make(image.box[0], image.box[1]);
+    const double skin_now = list_skin;
+    size_t len = 0;
+    size_t around[9];
+    for (size_t q = 0; q < cells.total(); ++q) {
+      const size_t c = cells.by_rank[q];
+      int count = cells.adjacent(c, s, around);
+      count = static_cast<int>(
+          std::remove_if(around, around + count, [&](size_t o) { return cells.rank[o] < q; }) - around);
+      // Every candidate is written and kept only if it is in range (no branch to mispredict), so
+      // room for all the candidates of this cell comes first.
+      size_t candidates = 0;
+      for (int m = 0; m < count; ++m) candidates += cells.end(around[m]) - cells.begin(around[m]);
+      const size_t need = len + candidates * (cells.end(c) - cells.begin(c));
+      if (half_nbr.size() < need) half_nbr.resize(std::max(need, 2 * half_nbr.size()));
+      uint32_t* out = half_nbr.data();
+      for (uint32_t i = cells.begin(c); i < cells.end(c); ++i) {
+        const V2 ri_pos = V2::load(&h[i].x);
+        const double reach = h[i].radius + skin_now;
+        for (int m = 0; m < count; ++m) {
+          const uint32_t first = around[m] == c ? i + 1 : cells.begin(around[m]);
+          const uint32_t last = cells.end(around[m]);
+          for (uint32_t j = first; j < last; ++j) {
+            V2 dr = ri_pos - V2::load(&h[j].x);
+            dr = dr.wrapped(half, neg_half, box);
+            const double range = reach + h[j].radius;
+            out[len] = j;
+            len += (dr * dr).sum() < range * range;
+          }
+        }
+        half_start[i + 1] = static_cast<uint32_t>(len);
+      }
     }
+    half_nbr.resize(len);
+    nbr_start.assign(n + 1, 0);
     for (uint32_t i = 0; i < n; ++i) {
-      nbr_start[i + 1] += nbr_start[i];
-      half_start[i + 1] += half_start[i];
+      nbr_start[i + 1] += half_start[i + 1] - half_start[i];
+      for (uint32_t a = half_start[i]; a < half_start[i + 1]; ++a) ++nbr_start[half_nbr[a] + 1];
     }
+    for (uint32_t i = 0; i < n; ++i) nbr_start[i + 1] += nbr_start[i];
     nbr.resize(nbr_start[n]);
-    half_nbr.resize(half_start[n]);
     std::vector<uint32_t> fill(nbr_start.begin(), nbr_start.end() - 1);
-    std::vector<uint32_t> half_fill(half_start.begin(), half_start.end() - 1);
-    for (const auto& [i, j] : pairs) {
-      nbr[fill[i]++] = j;
-      nbr[fill[j]++] = i;
-      half_nbr[half_fill[std::min(i, j)]++] = std::max(i, j);
+    for (uint32_t i = 0; i < n; ++i)
+      for (uint32_t a = half_start[i]; a < half_start[i + 1]; ++a) {
+        const uint32_t j = half_nbr[a];
+        nbr[fill[i]++] = j;
+        nbr[fill[j]++] = i;
+      }
+    build_x.resize(n);
+    build_y.resize(n);
+    for (uint32_t m = 0; m < n; ++m) {
+      build_x[m] = h[m].x;
+      build_y[m] = h[m].y;
     }
-    for (int k = 0; k < kDim; ++k) r_at_build[k] = p.r[k];
     lists_valid = true;
     ++counters.neighbor_rebuilds;
   }
 
-  // The lists stay valid for this step if no particle can have moved more than skin / 2 since the
-  // build by the end of it. Speeds can grow in a collision, hence the factor 2 on the flight bound.
-  bool lists_hold_for(double dt) const {
-    if (!lists_valid) return false;
-    return max_displacement() + 2.0 * max_speed() * dt < 0.5 * list_skin;
-  }
-
-  double max_speed() const {
-    double max_v2 = 0.0;
-    for (uint32_t i = 0; i < p.size(); ++i) {
-      double v2 = 0.0;
-      for (int k = 0; k < kDim; ++k) v2 += p.v[k][i] * p.v[k][i];
-      max_v2 = std::max(max_v2, v2);
+  // Rebuilds the lists unless they hold for this step: no particle may have moved more than
+  // skin / 2 since the build by the end of it. Speeds can grow in a collision, hence the factor 2
+  // on the flight bound.
+  void ensure_lists(double dt) {
+    const uint32_t n = static_cast<uint32_t>(p.size());
+    double max_v2 = 0.0, max_d2 = 0.0;
+    const Hot* h = hot.data();
+    if (lists_valid) {
+      for (uint32_t k = 0; k < n; ++k) {
+        double dr[2] = {h[k].x - build_x[k], h[k].y - build_y[k]};
+        image.wrap(dr);
+        max_d2 = std::max(max_d2, dr[0] * dr[0] + dr[1] * dr[1]);
+        max_v2 = std::max(max_v2, h[k].vx * h[k].vx + h[k].vy * h[k].vy);
+      }
+    } else {
+      for (uint32_t k = 0; k < n; ++k) max_v2 = std::max(max_v2, h[k].vx * h[k].vx + h[k].vy * h[k].vy);
     }
-    return std::sqrt(max_v2);
-  }
-
-  double max_displacement() const {
-    double max_disp2 = 0.0;
-    for (uint32_t i = 0; i < p.size(); ++i) {
-      double dr[kDim], d2 = 0.0;
-      for (int k = 0; k < kDim; ++k) dr[k] = p.r[k][i] - r_at_build[k][i];
-      wrap_separation(dr);
-      for (int k = 0; k < kDim; ++k) d2 += dr[k] * dr[k];
-      max_disp2 = std::max(max_disp2, d2);
-    }
-    return std::sqrt(max_disp2);
+    const double v_max = std::sqrt(max_v2);
+    if (!lists_valid || std::sqrt(max_d2) + 2.0 * v_max * dt >= 0.5 * list_skin) rebuild_neighbor_lists(dt, v_max);
   }
 
   // ---- event prediction ----
@@ -358,25 +623,45 @@ struct CollisionEngine::Impl {
   // wall, except `skip`: the partner it has just left (the pair separates; without the exception,
   // round-off in a collision with e = 0 could schedule the same pair again at the same instant).
   void predict(uint32_t i, double t, double dt, int32_t skip) {
+    if (periodic) predict_impl<true>(i, t, dt, skip);
+    else predict_impl<false>(i, t, dt, skip);
+  }
+
+  template <bool kPeriodic>
+  void predict_impl(uint32_t i, double t, double dt, int32_t skip) {
     static_assert(kDim == 2, "predict is written out for 2D");
     double best = kInf;
     int32_t partner = kNoPartner;
     const Hot& hi = hot[i];
-    const double xi = hi.x + hi.vx * (t - hi.t), yi = hi.y + hi.vy * (t - hi.t);
-    const double vxi = hi.vx, vyi = hi.vy, ri = hi.radius;
-    const bool periodic = s.periodic[0] || s.periodic[1];
+    const V2 vi = V2::load(&hi.vx);
+    const V2 ri_pos = V2::load(&hi.x) + vi * V2::splat(t - hi.t);
+    const double ri = hi.radius;
+    const V2 half = V2::make(image.half[0], image.half[1]), neg_half = V2::splat(0.0) - half;
+    const V2 box = V2::make(image.box[0], image.box[1]);
+    // The horizon shrinks to the earliest event found so far: a later pair can only replace it
+    // if its gap can close sooner.
+    double bound = kGapBound * (dt - t);
+    const Hot* h = hot.data();
     for (uint32_t a = nbr_start[i]; a < nbr_start[i + 1]; ++a) {
       const uint32_t j = nbr[a];
-      const Hot& hj = hot[j];
-      const double dv[2] = {vxi - hj.vx, vyi - hj.vy};
-      const double lag = t - hj.t;
-      double dr[2] = {xi - (hj.x + hj.vx * lag), yi - (hj.y + hj.vy * lag)};
-      if (periodic) wrap_separation(dr);
-      if (dr[0] * dv[0] + dr[1] * dv[1] >= 0.0 || static_cast<int32_t>(j) == skip) continue;
-      const double when = t + pair_collision_time(dr, dv, ri + hj.radius);
+      const Hot& hj = h[j];
+      const V2 vj = V2::load(&hj.vx);
+      V2 dr = ri_pos - (V2::load(&hj.x) + vj * V2::splat(t - hj.t));
+      if constexpr (kPeriodic) dr = dr.wrapped(half, neg_half, box);
+      const V2 dv = vi - vj;
+      const double b = (dr * dv).sum();
+      const double sigma = ri + hj.radius;
+      const double gap = (dr * dr).sum() - sigma * sigma;
+      // Close enough to meet within the horizon (see kGapBound); one comparison, which also
+      // rejects every receding pair that does not overlap (b >= 0 and gap > 0); the root rejects
+      // the rest.
+      if (!(gap <= -bound * b) || static_cast<int32_t>(j) == skip) continue;
+      const double s_meet = pair_collision_time(b, gap, (dv * dv).sum());
+      const double when = t + s_meet;
       if (when < best) {
         best = when;
         partner = static_cast<int32_t>(j);
+        bound = std::min(bound, kGapBound * s_meet);
       }
     }
     earliest_wall(i, t, skip < 0 && skip != kNoPartner ? -skip - 1 : kNoWall, &best, &partner);
@@ -386,7 +671,7 @@ struct CollisionEngine::Impl {
     }
     event_time[i] = best;
     event_partner[i] = partner;
-    calendar.update(event_time, i);
+    calendar.set(i, best);
     ++counters.events_scheduled;
   }
 
@@ -410,50 +695,71 @@ struct CollisionEngine::Impl {
 
   // ---- collisions ----
 
+  // A collision reads slot i's records from several arrays, some in Particles' order; asking for
+  // all of them at once lets the cache misses of a large system overlap instead of queueing.
+  void prefetch_collision(uint32_t i) const {
+#if defined(__GNUC__)
+    const uint32_t o = order[i];
+    __builtin_prefetch(&cold[i]);
+    __builtin_prefetch(&p.w[0][o], 1);
+    __builtin_prefetch(&p.t_last_collision[o], 1);
+    __builtin_prefetch(&p.collisions[o], 1);
+    __builtin_prefetch(&step_collisions[i], 1);
+    __builtin_prefetch(&nbr[nbr_start[i]]);
+#else
+    (void)i;
+#endif
+  }
+
+  // Slot i's body; what only collisions need (masses, spins, clocks) is read from Particles.
   hsdpm_collision_body body(uint32_t i, double t_abs) const {
+    const uint32_t o = order[i];
     hsdpm_collision_body b{};
-    b.inv_m = p.inv_mass[i];
-    b.inv_i = p.inv_inertia[i];
+    b.inv_m = cold[i].inv_m;
+    b.inv_i = cold[i].inv_i;
     b.radius = hot[i].radius;
     b.v[0] = hot[i].vx;
     b.v[1] = hot[i].vy;
     if (kSpin == 1) {
-      b.w[2] = p.w[0][i];
+      b.w[2] = p.w[0][o];
     } else {
-      for (int k = 0; k < kSpin; ++k) b.w[k] = p.w[k][i];
+      for (int k = 0; k < kSpin; ++k) b.w[k] = p.w[k][o];
     }
-    b.since_last = t_abs - p.t_last_collision[i];
+    b.since_last = t_abs - p.t_last_collision[o];
     return b;
   }
 
   double kinetic_energy(uint32_t i) const {
-    double v2 = 0.0, w2 = 0.0;
-    v2 = hot[i].vx * hot[i].vx + hot[i].vy * hot[i].vy;
-    for (int k = 0; k < kSpin; ++k) w2 += p.w[k][i] * p.w[k][i];
-    return 0.5 * p.mass[i] * v2 + 0.5 * w2 / p.inv_inertia[i];
+    const uint32_t o = order[i];
+    double w2 = 0.0;
+    const double v2 = hot[i].vx * hot[i].vx + hot[i].vy * hot[i].vy;
+    for (int k = 0; k < kSpin; ++k) w2 += p.w[k][o] * p.w[k][o];
+    return 0.5 * cold[i].mass * v2 + 0.5 * w2 / cold[i].inv_i;
   }
 
   // Applies impulse J (on a; -J on b) at the contact with normal n (from b to a).
   void apply_impulse(uint32_t i, double sign, const double* n, const double* J) {
-    const double inv_m = p.inv_mass[i], scale = -p.inv_inertia[i] * hot[i].radius;
+    const uint32_t o = order[i];
+    const double inv_m = cold[i].inv_m, scale = -cold[i].inv_i * hot[i].radius;
     hot[i].vx += sign * inv_m * J[0];
     hot[i].vy += sign * inv_m * J[1];
     // dw = inv_I (-R n) x (sign J); the same sign for both bodies since n and J flip together.
     const double cross[3] = {n[1] * J[2] - n[2] * J[1], n[2] * J[0] - n[0] * J[2], n[0] * J[1] - n[1] * J[0]};
     if (kSpin == 1) {
-      p.w[0][i] += scale * cross[2];
+      p.w[0][o] += scale * cross[2];
     } else {
-      for (int k = 0; k < kSpin; ++k) p.w[k][i] += scale * cross[k];
+      for (int k = 0; k < kSpin; ++k) p.w[k][o] += scale * cross[k];
     }
   }
 
   void count_collision(uint32_t i, double t_abs) {
-    p.t_last_collision[i] = t_abs;
-    ++p.collisions[i];
+    const uint32_t o = order[i];
+    p.t_last_collision[o] = t_abs;
+    ++p.collisions[o];
     if (step_collisions[i]++ == 0) touched.push_back(i);
     if (step_collisions[i] > s.max_collisions_per_particle_step) {
       std::ostringstream msg;
-      msg << "particle " << i << " collided more than " << s.max_collisions_per_particle_step
+      msg << "particle " << o << " collided more than " << s.max_collisions_per_particle_step
           << " times in the step ending at t = " << t_abs
           << " s (collisions.max_collisions_per_particle_step); this is inelastic collapse or a "
              "particle trapped by round-off: raise collisions.contact_duration (TC model) or the limit";
@@ -510,10 +816,15 @@ struct CollisionEngine::Impl {
   }
 
   // The start of a step: each particle's earliest event within dt over its listed pairs and the
-  // walls. All particles are at step time 0 here, so positions are read directly, each pair is
-  // computed once for both partners, and most pairs are rejected by the sign of r.v before the
-  // square root.
+  // walls. All particles are at step time 0 here, so positions are read directly and each pair is
+  // computed once for both partners; the gap bound rejects almost every pair before the root.
   void sweep(double dt) {
+    if (periodic) sweep_impl<true>(dt);
+    else sweep_impl<false>(dt);
+  }
+
+  template <bool kPeriodic>
+  void sweep_impl(double dt) {
     static_assert(kDim == 2, "the sweep is written out for 2D");
     const uint32_t n = static_cast<uint32_t>(p.size());
     const Hot* h = hot.data();
@@ -521,16 +832,22 @@ struct CollisionEngine::Impl {
     int32_t* who = event_partner.data();
     std::fill(event_time.begin(), event_time.end(), dt);  // "nothing until dt"
     std::fill(event_partner.begin(), event_partner.end(), kNoPartner);
-    const bool periodic = s.periodic[0] || s.periodic[1];
+    const double bound = kGapBound * dt;
+    const V2 half = V2::make(image.half[0], image.half[1]), neg_half = V2::splat(0.0) - half;
+    const V2 box = V2::make(image.box[0], image.box[1]);
     for (uint32_t i = 0; i < n; ++i) {
-      const double xi = h[i].x, yi = h[i].y, vxi = h[i].vx, vyi = h[i].vy, ri = h[i].radius;
+      const V2 ri_pos = V2::load(&h[i].x), vi = V2::load(&h[i].vx);
+      const double ri = h[i].radius;
       for (uint32_t a = half_start[i]; a < half_start[i + 1]; ++a) {
         const uint32_t j = half_nbr[a];
-        double dr[2] = {xi - h[j].x, yi - h[j].y};
-        if (periodic) wrap_separation(dr);
-        const double dv[2] = {vxi - h[j].vx, vyi - h[j].vy};
-        if (dr[0] * dv[0] + dr[1] * dv[1] >= 0.0) continue;
-        const double when = pair_collision_time(dr, dv, ri + h[j].radius);
+        V2 dr = ri_pos - V2::load(&h[j].x);
+        if constexpr (kPeriodic) dr = dr.wrapped(half, neg_half, box);
+        const V2 dv = vi - V2::load(&h[j].vx);
+        const double b = (dr * dv).sum();
+        const double sigma = ri + h[j].radius;
+        const double gap = (dr * dr).sum() - sigma * sigma;
+        if (!(gap <= -bound * b)) continue;  // as in predict_impl
+        const double when = pair_collision_time(b, gap, (dv * dv).sum());
         if (when <= when_i[i]) {
           when_i[i] = when;
           who[i] = static_cast<int32_t>(j);
@@ -549,23 +866,27 @@ struct CollisionEngine::Impl {
   }
 
   void advance(double dt, double t0) {
-    const uint32_t n = static_cast<uint32_t>(p.size());
-    if (!lists_hold_for(dt)) rebuild_neighbor_lists(dt);
+    if (p.size() != order.size())
+      throw RunError("collision engine: the number of particles changed from " + std::to_string(order.size()) +
+                     " to " + std::to_string(p.size()) + " after the engine was created");
+    if (p.size() == 0) {  // nothing to move (and no largest diameter to size the cells by)
+      ++counters.steps;
+      return;
+    }
     load_hot();
+    ensure_lists(dt);
     sweep(dt);
     while (!calendar.empty()) {
-      const uint32_t a = calendar.top();
-      const double t = event_time[a];
+      const double t = calendar.top_time();
       if (t > dt) break;
+      const uint32_t a = calendar.top();
       const int32_t b = event_partner[a];
+      prefetch_collision(a);
+      if (b >= 0) prefetch_collision(static_cast<uint32_t>(b));
       collide(a, b, t, t0 + t);
       predict_after_collision(a, b, t, dt);
     }
-    for (uint32_t i = 0; i < n; ++i) move_to(i, dt);
-    store_hot();
-    for (int k = 0; k < kDim; ++k)
-      if (s.periodic[k])
-        for (uint32_t i = 0; i < n; ++i) p.r[k][i] -= s.box[k] * std::floor(p.r[k][i] / s.box[k]);
+    finish_step(dt);
     uint64_t most = 0;
     for (uint32_t i : touched) {
       most = std::max<uint64_t>(most, step_collisions[i]);
@@ -578,6 +899,7 @@ struct CollisionEngine::Impl {
 
   void check_invariants(double t) const {
     const uint32_t n = static_cast<uint32_t>(p.size());
+    if (n == 0) return;
     for (uint32_t i = 0; i < n; ++i) {
       for (int k = 0; k < kDim; ++k) {
         if (!std::isfinite(p.r[k][i]) || !std::isfinite(p.v[k][i])) {
@@ -595,9 +917,10 @@ struct CollisionEngine::Impl {
         }
       }
     }
-    // A fresh cell list, independent of the neighbour lists the engine used.
+    // A fresh cell list on Particles, independent of the neighbour lists and the order the engine
+    // used.
     CellList fresh;
-    fresh.build(p, s, d_max);
+    fresh.build(n, [&](uint32_t i, int k) { return p.r[k][i]; }, s, d_max, false);
     std::string violation;
     fresh.for_each_close_pair(s, [&](uint32_t i, uint32_t j) {
       if (!violation.empty()) return;
@@ -608,8 +931,8 @@ struct CollisionEngine::Impl {
       const double sigma = p.radius[i] + p.radius[j];
       if (sigma - std::sqrt(rr) > kOverlapTolerance * sigma) {
         std::ostringstream msg;
-        msg << "invariant: particles " << i << " and " << j << " overlap by " << (sigma - std::sqrt(rr)) / sigma
-            << " of the sum of their radii at t = " << t << " s";
+        msg << "invariant: particles " << std::min(i, j) << " and " << std::max(i, j) << " overlap by "
+            << (sigma - std::sqrt(rr)) / sigma << " of the sum of their radii at t = " << t << " s";
         violation = msg.str();
       }
     });
