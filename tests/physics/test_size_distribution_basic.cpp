@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "model_handle.hpp"
+#include "size_distribution_harness.hpp"
 #include "size_distribution/basic/lognormal.hpp"
 #include "size_distribution/basic/uniform.hpp"
 
@@ -17,7 +18,11 @@ namespace {
 
 using hsdpm::size_distribution_basic::Lognormal;
 using hsdpm::size_distribution_basic::Uniform;
+using hsdpm::test::density;
 using hsdpm::test::ModelHandle;
+using hsdpm::test::moments;
+using hsdpm::test::sample;
+using hsdpm::test::support;
 
 constexpr double kDcmd = 4.0e-3;  // the paper's count median diameter [m]
 constexpr size_t kN = 100000;     // N = 1e5 samples (PHYSICS.md section 6, T13)
@@ -25,47 +30,6 @@ constexpr size_t kN = 100000;     // N = 1e5 samples (PHYSICS.md section 6, T13)
 // of the sample median is 1 / (2 f(median) sqrt(N)) ~ 0.07 % and that of the mean ~ 0.04 %, so 1 %
 // is more than 10 standard errors: the test fails only if the sampler is wrong.
 constexpr double kStatTol = 0.01;
-
-const hsdpm_size_distribution_ops& ops(const ModelHandle& h) {
-  return h.ops<hsdpm_size_distribution_ops>();
-}
-
-std::vector<double> sample(const ModelHandle& h, uint64_t seed, uint64_t stream, uint64_t first,
-                           size_t n) {
-  std::vector<double> d(n, -1.0);
-  char buf[256] = {};
-  hsdpm_error err = {buf, sizeof buf, 0};
-  EXPECT_EQ(ops(h).sample(h.get(), seed, stream, first, n, d.data(), &err), HSDPM_OK) << buf;
-  return d;
-}
-
-std::vector<double> moments(const ModelHandle& h, uint32_t k_max) {
-  std::vector<double> m(k_max + 1, -1.0);
-  char buf[256] = {};
-  hsdpm_error err = {buf, sizeof buf, 0};
-  EXPECT_EQ(ops(h).moments(h.get(), k_max, m.data(), &err), HSDPM_OK) << buf;
-  return m;
-}
-
-std::pair<double, double> support(const ModelHandle& h) {
-  double lo = -1.0, hi = -1.0;
-  char buf[256] = {};
-  hsdpm_error err = {buf, sizeof buf, 0};
-  EXPECT_EQ(ops(h).support(h.get(), &lo, &hi, &err), HSDPM_OK) << buf;
-  return {lo, hi};
-}
-
-std::vector<double> density(const ModelHandle& h, bool cumulative, const std::vector<double>& d) {
-  std::vector<double> out(d.size(), -1.0);
-  char buf[256] = {};
-  hsdpm_error err = {buf, sizeof buf, 0};
-  const auto fn = cumulative ? ops(h).cdf : ops(h).pdf;
-  EXPECT_NE(fn, nullptr);
-  if (fn != nullptr) {
-    EXPECT_EQ(fn(h.get(), d.size(), d.data(), out.data(), &err), HSDPM_OK) << buf;
-  }
-  return out;
-}
 
 double median(std::vector<double> d) {
   std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());

@@ -1,4 +1,4 @@
-# The "basic_size_distributions" plugin: uniform, lognormal.
+# The "basic_size_distributions" plugin: uniform, lognormal, normal, rosin_rammler, table, mixture.
 # The model headers are also an INTERFACE target so the physics tests can use the classes directly.
 add_library(hsdpm_size_distribution_basic_models INTERFACE)
 target_include_directories(hsdpm_size_distribution_basic_models INTERFACE

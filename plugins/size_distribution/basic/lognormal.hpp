@@ -24,20 +24,9 @@
 #include <string>
 
 #include "hsdpm/sdk/plugin.hpp"
+#include "size_distribution/basic/common.hpp"
 
 namespace hsdpm::size_distribution_basic {
-
-// Standard normal cumulative distribution function.
-inline double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
-
-// Phi(b) - Phi(a) for a <= b, written with the tail that avoids cancellation (both bounds in the
-// upper or both in the lower tail); a = -inf and b = +inf are allowed.
-inline double normal_interval(double a, double b) {
-  const double r = 1.0 / std::sqrt(2.0);
-  if (a >= 0.0) return 0.5 * (std::erfc(a * r) - std::erfc(b * r));
-  if (b <= 0.0) return 0.5 * (std::erfc(-b * r) - std::erfc(-a * r));
-  return 1.0 - 0.5 * std::erfc(-a * r) - 0.5 * std::erfc(b * r);
-}
 
 class Lognormal : public sdk::SizeDistribution {
  public:
@@ -95,11 +84,8 @@ class Lognormal : public sdk::SizeDistribution {
   "examples": [{"count_median_diameter": 0.004, "sigma": 0.0005}]
 })json";
   static constexpr bool has_density = true;
-  // Consecutive rejections after which draw() gives up; the constructor already refuses windows
-  // holding less than min_window_probability, for which the cap is reached with probability
-  // (1 - 1e-4)^1e6 ~ e^-100.
-  static constexpr long max_rejections = 1000000;
-  static constexpr double min_window_probability = 1e-4;
+  // draw() gives up after max_rejections consecutive rejections; the constructor refuses windows
+  // holding less than min_window_probability (common.hpp).
 
   explicit Lognormal(const sdk::json& params) {
     d_cmd_ = sdk::number(params, "count_median_diameter");
@@ -158,7 +144,7 @@ class Lognormal : public sdk::SizeDistribution {
     // u1 >= 2^-54 (sdk::CounterRng::uniform), i.e. |z| <= 8.65. The window is intersected with that
     // bound so that pdf, cdf, moments and support describe exactly the distribution as sampled
     // (the tails beyond hold 5e-18 of an untruncated log-normal).
-    const double z_gen = std::sqrt(-2.0 * std::log(0x1.0p-54));
+    const double z_gen = generator_z_max();
     a_ = lo > 0.0 ? std::max(std::log(lo / d_cmd_) / s_, -z_gen) : -z_gen;
     b_ = std::isfinite(hi) ? std::min(std::log(hi / d_cmd_) / s_, z_gen) : z_gen;
     lo_ = std::max(lo, d_cmd_ * std::exp(-s_ * z_gen));
@@ -197,7 +183,7 @@ class Lognormal : public sdk::SizeDistribution {
   double pdf(double d) const {
     if (!(d >= lo_ && d <= hi_) || d <= 0.0) return 0.0;
     const double z = std::log(d / d_cmd_) / s_;
-    return std::exp(-0.5 * z * z) / (std::sqrt(2.0 * 3.14159265358979323846) * d * s_ * p_window_);
+    return normal_pdf(z) / (d * s_ * p_window_);
   }
 
   double cdf(double d) const {
