@@ -91,6 +91,17 @@ TEST(Cli, BadPluginParameterNamesTheParamsKey) {
   EXPECT_NE(r.err.find("collisions.particle_wall.params.restitution"), std::string::npos) << r.err;
 }
 
+// A parameter only the plugin can judge (the schema cannot say that fractions sum to 1): validate
+// creates the closure once, so it refuses the case as run would, naming the slot and the key.
+TEST(Cli, ValidateAsksThePluginAboutItsParameters) {
+  const auto r = hsdpm("validate " + data("granular.json") +
+                       " --set 'particles.size_distribution={\"plugin\": \"table\", \"params\": "
+                       "{\"bounds\": [0.003, 0.004, 0.005], \"fractions\": [0.5, 0.6], \"basis\": \"number\"}}'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("particles.size_distribution.params"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/fractions: must sum to 1"), std::string::npos) << r.err;
+}
+
 TEST(Cli, MissingCaseFile) {
   const auto r = hsdpm("validate /nonexistent/case.json");
   EXPECT_EQ(r.status, 2);

@@ -17,6 +17,7 @@
 
 #include "hsdpm/error.hpp"
 #include "hsdpm/plugin/library.hpp"
+#include "hsdpm/plugin/models.hpp"
 #include "hsdpm/version.h"
 
 namespace hsdpm::config {
@@ -257,6 +258,14 @@ LoadedCase resolve_case(json document, const fs::path& base_dir, plugin::Registr
       throw InputError(label + " has an unusable parameter schema: " + e.what());
     }
     validate(schema, slot["params"], path + ".params");
+    // Some parameters only the plugin can judge (a sieve table's fractions summing to 1, two keys
+    // that exclude each other): creating one instance here makes `validate` refuse them as `run`
+    // would, with the slot named.
+    try {
+      const plugin::Instance trial(entry, slot["params"]);
+    } catch (const InputError& e) {
+      throw InputError(path + ".params: " + e.what());
+    }
     const hsdpm_plugin& library = entry.library->descriptor();
     plugins[path] = {{"kind", kind},
                      {"model", text_of(model.name)},

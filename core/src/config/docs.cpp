@@ -193,7 +193,9 @@ A case file is one JSON object that describes one simulation. The rules that hol
   `provenance` record added; it is itself a valid case file.
 - **Closure slots** (drag law, collision models, size distribution, gas solver) all have the shape
   `{"plugin": NAME, "params": {...}}`; the params are validated against the chosen model's own
-  schema (`hsdpm plugins describe NAME` shows it) with the same rules.
+  schema (`hsdpm plugins describe NAME` shows it) with the same rules; then each closure is created
+  once, so that what only the plugin can judge (a sieve table's fractions summing to 1, keys that
+  exclude each other) is refused at validation too.
 - `hsdpm validate CASE.json` checks a case (with any `--set` overrides) without running it.
 )md";
 

@@ -26,8 +26,13 @@ class CounterRng {
 
   uint64_t next_u64() { return mix64(key_ ^ mix64(counter_++)); }
 
-  // Uniform in the open interval (0, 1), 53 random bits.
-  double uniform() { return (static_cast<double>(next_u64() >> 11) + 0.5) * 0x1.0p-53; }
+  // Uniform in the open interval (0, 1): the midpoints of 2^52 equal bins, k + 1/2 for k < 2^52.
+  // 52 bits, not 53: k + 1/2 needs one bit more than k, and with 53 it rounds to 2^53 (giving 1.0)
+  // for the largest k. Smallest value 2^-53, largest 1 - 2^-53, both exact.
+  double uniform() { return open_unit(next_u64()); }
+  static constexpr double open_unit(uint64_t bits) {
+    return (static_cast<double>(bits >> 12) + 0.5) * 0x1.0p-52;
+  }
 
   // Standard normal by the Box-Muller transform (one value per two uniforms, the sine half is
   // discarded so that each call consumes a fixed number of draws).
