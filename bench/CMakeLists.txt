@@ -10,3 +10,9 @@ add_executable(bench_engine engine_bench.cpp)
 target_link_libraries(bench_engine PRIVATE hsdpm_core benchmark::benchmark benchmark::benchmark_main)
 target_compile_definitions(bench_engine PRIVATE HSDPM_BENCH_PLUGIN_DIR="${HSDPM_PLUGIN_BUILD_DIR}")
 add_dependencies(bench_engine ${hsdpm_all_plugins})
+
+# One gas step of each gas solver plugin (issue 4), grids 15 x 25 .. 400 x 800.
+add_executable(bench_gas gas_bench.cpp)
+target_link_libraries(bench_gas PRIVATE hsdpm_core benchmark::benchmark benchmark::benchmark_main)
+target_compile_definitions(bench_gas PRIVATE HSDPM_BENCH_PLUGIN_DIR="${HSDPM_PLUGIN_BUILD_DIR}")
+add_dependencies(bench_gas ${hsdpm_all_plugins})

@@ -6,6 +6,7 @@
 // comes out anywhere in the declared validity range.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "hsdpm/config/schema.hpp"
 #include "hsdpm/plugin/models.hpp"
 #include "hsdpm/plugin/registry.hpp"
+#include "../physics/gas_harness.hpp"
 
 using hsdpm::plugin::ModelEntry;
 using hsdpm::plugin::Registry;
@@ -195,6 +197,44 @@ TEST_P(Conformance, EvaluationIsBatchInvariantFiniteAndHandlesSmallBatches) {
                     : hsdpm_collision_body{1.0 / 0.05, 1.0 / (0.4 * 0.05 * 1e-6), 1e-3, {1.0, -0.2, 0}, {0, 0, -5.0}, 1.0};
         model.resolve(in, out);
         ASSERT_TRUE(std::isfinite(out.impulse[0]) && std::isfinite(out.impulse[1]) && std::isfinite(out.impulse[2]));
+      }
+      break;
+    }
+    case HSDPM_KIND_GAS_SOLVER: {
+      // A small bed (eps 0.45 below, 1 above) with a jet: setup and one step of 1e-4 s must
+      // succeed and leave every field finite (ghosts included), p > 0; an enum parameter outside
+      // its list is refused at create.
+      hsdpm::plugin::GasSolver solver(e, params);
+      hsdpm::test::GasCase gc(6, 10, 0.06, 0.1);
+      for (int j = -1; j <= gc.ny(); ++j)
+        for (int i = -1; i <= gc.nx(); ++i) gc.eps[gc.c(i, j)] = j < 5 ? 0.45 : 1.0;
+      gc.eps_old = gc.eps;
+      std::fill(gc.k_x.begin(), gc.k_x.end(), 1e4);
+      std::fill(gc.k_y.begin(), gc.k_y.end(), 1e4);
+      gc.set_inlet(0.5);
+      gc.inlet_v[2] = gc.inlet_v[3] = 2.5;
+      solver.setup(gc.grid);
+      hsdpm_gas_fields f = gc.fields();
+      const hsdpm_gas_coupling c = gc.coupling();
+      const hsdpm_gas_boundary b = gc.bound();
+      hsdpm_gas_step_report report{};
+      report.hdr = HSDPM_HEADER_INIT(hsdpm_gas_step_report, HSDPM_TYPE_GAS_STEP_REPORT);
+      ASSERT_EQ(solver.advance(0.0, 1e-4, gc.grid, f, c, b, report), HSDPM_OK);
+      EXPECT_TRUE(std::isfinite(report.mass_residual));
+      for (const auto* field : {&gc.p, &gc.rho_g, &gc.u, &gc.v})
+        for (double x : *field) ASSERT_TRUE(std::isfinite(x));
+      for (double x : gc.p) EXPECT_GT(x, 0.0);
+      double speed = 0.0;
+      for (double x : gc.v) speed = std::max(speed, std::fabs(x));
+      EXPECT_GT(speed, 0.0);
+      const json properties = schema_of(e).value("properties", json::object());
+      for (const auto& [key, p] : properties.items()) {
+        if (!p.contains("enum")) continue;
+        json bad = params;
+        bad[key] = "not-an-option";
+        std::string message;
+        EXPECT_LT(raw_create(e, bad, &message), 0) << key;
+        EXPECT_NE(message.find(key), std::string::npos) << message;
       }
       break;
     }

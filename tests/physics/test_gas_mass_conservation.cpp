@@ -1,6 +1,6 @@
-// Checks that the implicit_pressure gas solver conserves gas mass in a transient: with a void
-// fraction field that changes every step (a "bubble" rising through a bed), a pulsed central jet,
-// drag and particle source terms, the gas mass entering at the bottom minus the gas leaving at the
+// Checks that the gas solvers (implicit_pressure with its linear solvers, kinsol with both Krylov
+// methods) conserve gas mass in a transient: with a void fraction field that changes every step (a
+// "bubble" rising through a bed), a pulsed central jet, drag and particle source terms, the gas mass entering at the bottom minus the gas leaving at the
 // top must equal the change of the gas mass in the domain to 1e-10 of that mass in every step.
 // The scheme is conservative by construction (face fluxes telescope), so the balance is limited by
 // the converged cell residual: with tolerance 1e-12 the sum over cells is below 1e-12 of the mass,
@@ -10,13 +10,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "gas_harness.hpp"
-#include "gas_solver/implicit_pressure/implicit_pressure.hpp"
+#include "gas_solvers.hpp"
 
 namespace {
 
-using hsdpm::gas_implicit::ImplicitPressure;
 using hsdpm::test::GasCase;
 using hsdpm::test::GasSolverHandle;
 
@@ -31,14 +31,12 @@ void bubble(GasCase& gc, std::vector<double>& eps, double yc) {
     }
 }
 
-void run(const char* linear_solver, const char* convection, const char* momentum_solver = "bicgstab_jacobi") {
+void run_with(const char* solver_name, const nlohmann::json& overrides, const char* label) {
   GasCase gc(10, 20, 0.1, 0.2);
-  const auto* model = hsdpm::sdk::model_descriptor<ImplicitPressure>();
-  GasSolverHandle solver(model, hsdpm::test::params_with(
-                                    model, {{"tolerance", 1e-12},
-                                            {"linear_solver", linear_solver},
-                                            {"momentum_solver", momentum_solver},
-                                            {"convection", convection}}));
+  const auto* model = hsdpm::test::gas_solver_model(solver_name);
+  nlohmann::json params = overrides;
+  params["tolerance"] = 1e-12;
+  GasSolverHandle solver(model, hsdpm::test::params_with(model, params));
   ASSERT_EQ(solver.status(), HSDPM_OK) << solver.message();
   ASSERT_EQ(solver.setup(gc), HSDPM_OK);
   bubble(gc, gc.eps, 0.05);
@@ -79,13 +77,39 @@ void run(const char* linear_solver, const char* convection, const char* momentum
     worst = std::max(worst, std::fabs(imbalance) / m0);
     EXPECT_LT(std::fabs(imbalance) / m0, 1e-10) << "step " << step;
   }
-  std::printf("%s/%s: worst relative mass imbalance per step %.2e\n", linear_solver, convection,
-              worst);
+  std::printf("%s %s: worst relative mass imbalance per step %.2e\n", solver_name, label, worst);
+}
+
+void run(const char* linear_solver, const char* convection,
+         const char* momentum_solver = "bicgstab_jacobi") {
+  run_with("implicit_pressure",
+           {{"linear_solver", linear_solver},
+            {"momentum_solver", momentum_solver},
+            {"convection", convection}},
+           (std::string(linear_solver) + "/" + convection + "/" + momentum_solver).c_str());
 }
 
 TEST(GasMassConservation, TransientBubbleAndJetSparseLU) { run("sparse_lu", "upwind"); }
 TEST(GasMassConservation, TransientBubbleAndJetBiCGSTAB) { run("bicgstab_ilut", "upwind"); }
+TEST(GasMassConservation, TransientBubbleAndJetIlu0Default) { run("bicgstab_ilu0", "upwind"); }
+TEST(GasMassConservation, TransientBubbleAndJetIlu0Everywhere) {
+  run("bicgstab_ilu0", "upwind", "bicgstab_ilu0");
+}
 TEST(GasMassConservation, TransientBubbleAndJetVanLeer) { run("sparse_lu", "van_leer"); }
 TEST(GasMassConservation, TransientBubbleAndJetAllSparseLU) { run("sparse_lu", "upwind", "as_pressure"); }
+#ifdef HSDPM_HAVE_KINSOL
+TEST(GasMassConservation, TransientBubbleAndJetKinsolSpgmr) {
+  run_with("kinsol", {{"krylov", "spgmr"}}, "spgmr");
+}
+TEST(GasMassConservation, TransientBubbleAndJetKinsolSpbcgs) {
+  run_with("kinsol", {{"krylov", "spbcgs"}}, "spbcgs");
+}
+TEST(GasMassConservation, TransientBubbleAndJetKinsolUnpreconditioned) {
+  run_with("kinsol", {{"preconditioner", "none"}, {"krylov_dimension", 200}}, "no preconditioner");
+}
+TEST(GasMassConservation, TransientBubbleAndJetKinsolVanLeerIlut) {
+  run_with("kinsol", {{"convection", "van_leer"}, {"block_solver", "ilut"}}, "van_leer/ilut");
+}
+#endif
 
 }  // namespace

@@ -1,5 +1,5 @@
-// Checks the drag, pressure-gradient and gravity terms of the implicit_pressure gas solver against
-// the Ergun equation (PHYSICS.md 5b): gas flowing through a fixed packed bed of 4 mm particles at
+// Checks the drag, pressure-gradient and gravity terms of each gas solver (implicit_pressure,
+// kinsol) against the Ergun equation (PHYSICS.md 5b): gas flowing through a fixed packed bed of 4 mm particles at
 // uniform eps = 0.40 and 0.45, at superficial velocities 0.5 m/s (viscous and inertial terms
 // comparable) and 2 m/s (inertia dominated, above u_mf = 1.78 m/s), must show the Ergun pressure
 // drop, net of gas hydrostatics, within 1%.
@@ -20,11 +20,10 @@
 #include <cstdio>
 
 #include "gas_harness.hpp"
-#include "gas_solver/implicit_pressure/implicit_pressure.hpp"
+#include "gas_solvers.hpp"
 
 namespace {
 
-using hsdpm::gas_implicit::ImplicitPressure;
 using hsdpm::test::GasCase;
 using hsdpm::test::GasSolverHandle;
 
@@ -43,13 +42,12 @@ double ergun_gradient(double eps, double rho, double U) {
          1.75 * rho * U * U * phi / (eps * eps * eps * kD);
 }
 
-void check_bed(double eps, double U) {
+void check_bed(const hsdpm_model* model, double eps, double U) {
   // 4 x 20 cells, 20 mm x 100 mm, free-slip walls: the developed flow is plug flow.
   GasCase gc(4, 20, 0.02, 0.1);
   gc.boundary.walls = HSDPM_GAS_WALL_FREE_SLIP;
   gc.set_eps(eps);
   gc.set_inlet(U);
-  const auto* model = hsdpm::sdk::model_descriptor<ImplicitPressure>();
   GasSolverHandle solver(model, hsdpm::test::params_with(model));
   ASSERT_EQ(solver.status(), HSDPM_OK) << solver.message();
   ASSERT_EQ(solver.setup(gc), HSDPM_OK);
@@ -94,9 +92,18 @@ void check_bed(double eps, double U) {
   EXPECT_NEAR(u_sum / n, U * gc.rho_g[gc.c(i, 0)] / (rho_sum / n), 1e-3 * U);
 }
 
-TEST(GasPackedBed, ErgunAtEps040BelowMinimumFluidisation) { check_bed(0.40, 0.5); }
-TEST(GasPackedBed, ErgunAtEps040AboveMinimumFluidisation) { check_bed(0.40, 2.0); }
-TEST(GasPackedBed, ErgunAtEps045BelowMinimumFluidisation) { check_bed(0.45, 0.5); }
-TEST(GasPackedBed, ErgunAtEps045AboveMinimumFluidisation) { check_bed(0.45, 2.0); }
+class GasPackedBed : public ::testing::TestWithParam<std::string> {
+ protected:
+  const hsdpm_model* model() const { return hsdpm::test::gas_solver_model(GetParam()); }
+};
+
+TEST_P(GasPackedBed, ErgunAtEps040BelowMinimumFluidisation) { check_bed(model(), 0.40, 0.5); }
+TEST_P(GasPackedBed, ErgunAtEps040AboveMinimumFluidisation) { check_bed(model(), 0.40, 2.0); }
+TEST_P(GasPackedBed, ErgunAtEps045BelowMinimumFluidisation) { check_bed(model(), 0.45, 0.5); }
+TEST_P(GasPackedBed, ErgunAtEps045AboveMinimumFluidisation) { check_bed(model(), 0.45, 2.0); }
+
+INSTANTIATE_TEST_SUITE_P(EverySolver, GasPackedBed,
+                         ::testing::ValuesIn(hsdpm::test::gas_solver_names()),
+                         hsdpm::test::solver_param_name);
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "gas_harness.hpp"
 #include "gas_solver/implicit_pressure/implicit_pressure.hpp"
+#include "gas_solvers.hpp"
 
 namespace {
 
@@ -47,7 +48,9 @@ TEST(GasParameters, BadParametersAreRefusedWithAMessage) {
       {{{"max_iterations", "many"}}, "/max_iterations: expected an integer"},
       {{{"linear_tolerance", 0.5}}, "/linear_tolerance: must be in (0, 0.1], got 0.5"},
       {{{"linear_solver", "cholesky"}},
-       "/linear_solver: must be one of \"auto\", \"sparse_lu\", \"bicgstab_ilut\", got \"cholesky\""},
+       "/linear_solver: must be one of \"auto\", \"sparse_lu\", \"bicgstab_ilut\", \"bicgstab_ilu0\", "
+       "got \"cholesky\""},
+      {{{"pressure_tolerance", 0.0}}, "/pressure_tolerance: must be in (0, 0.5], got 0"},
       {{{"convection", "quick"}},
        "/convection: must be one of \"upwind\", \"van_leer\", got \"quick\""},
   };
@@ -109,5 +112,69 @@ TEST(GasParameters, NonConvergenceAsksForASmallerStepAndLeavesFieldsUnchanged) {
   EXPECT_LT(report.mass_residual, 1e-8);
   EXPECT_GT(report.outer_iterations, 1u);
 }
+
+#ifdef HSDPM_HAVE_KINSOL
+// The kinsol solver: the same contract (descriptor, parameter errors naming the key and value,
+// HSDPM_W_RETRY_SMALLER with the fields left at t when Newton does not converge).
+const hsdpm_model* kinsol() { return hsdpm::test::gas_solver_model("kinsol"); }
+
+TEST(GasParametersKinsol, DescriptorDeclaresKindThreadsAndDefaults) {
+  EXPECT_EQ(kinsol()->kind, HSDPM_KIND_GAS_SOLVER);
+  EXPECT_EQ(kinsol()->threads, HSDPM_THREADS_INSTANCES);
+  EXPECT_STREQ(kinsol()->name, "kinsol");
+  const json p = hsdpm::test::params_with(kinsol());
+  EXPECT_EQ(p["tolerance"], 1e-8);
+  EXPECT_EQ(p["krylov"], "spgmr");
+  GasSolverHandle solver(kinsol(), p);
+  EXPECT_EQ(solver.status(), HSDPM_OK) << solver.message();
+}
+
+TEST(GasParametersKinsol, BadParametersAreRefusedWithAMessage) {
+  const BadCase cases[] = {
+      {{{"tolerance", -1e-8}}, "/tolerance: must be in (0, 0.01], got -1e-08"},
+      {{{"velocity_scale", 0.0}}, "/velocity_scale: must be in (0, 1000] m/s, got 0"},
+      {{{"max_iterations", 0}}, "/max_iterations: must be an integer in [1, 10000], got 0"},
+      {{{"krylov_dimension", 2.5}}, "/krylov_dimension: must be an integer, got 2.5"},
+      {{{"krylov_tolerance", 0.9}}, "/krylov_tolerance: must be in (0, 0.5], got 0.9"},
+      {{{"krylov", "cg"}}, "/krylov: must be one of \"spgmr\", \"spbcgs\", got \"cg\""},
+      {{{"preconditioner", "jacobi"}},
+       "/preconditioner: must be one of \"simple\", \"none\", got \"jacobi\""},
+      {{{"preconditioner_reuse", 0}},
+       "/preconditioner_reuse: must be an integer in [1, 1000], got 0"},
+  };
+  for (const auto& bad : cases) {
+    GasSolverHandle solver(kinsol(), hsdpm::test::params_with(kinsol(), bad.overrides));
+    EXPECT_EQ(solver.status(), HSDPM_E_BAD_PARAMS) << bad.overrides.dump();
+    EXPECT_EQ(solver.get(), nullptr);
+    EXPECT_EQ(solver.message(), bad.message_start) << bad.overrides.dump();
+  }
+}
+
+// The violent step of the implicit_pressure test above: one Newton iteration cannot reach the
+// tolerance, so the step is refused with the fields at t; the default limit converges.
+TEST(GasParametersKinsol, NonConvergenceAsksForASmallerStepAndLeavesFieldsUnchanged) {
+  GasCase gc(8, 12, 0.08, 0.12);
+  gc.set_eps(0.45);
+  for (int i = 0; i < gc.nx(); ++i) gc.inlet_v[i] = (i == 3 || i == 4) ? 20.0 : 0.5;
+  for (auto& k : gc.k_y) k = 1e4;
+  for (auto& k : gc.k_x) k = 1e4;
+  const GasCase before = gc;
+  GasSolverHandle solver(kinsol(), hsdpm::test::params_with(kinsol(), {{"max_iterations", 1}}));
+  ASSERT_EQ(solver.setup(gc), HSDPM_OK);
+  hsdpm_gas_step_report report{};
+  report.hdr = HSDPM_HEADER_INIT(hsdpm_gas_step_report, HSDPM_TYPE_GAS_STEP_REPORT);
+  EXPECT_EQ(solver.advance(gc, 0.0, 1e-3, &report), HSDPM_W_RETRY_SMALLER);
+  EXPECT_EQ(gc.p, before.p);
+  EXPECT_EQ(gc.rho_g, before.rho_g);
+  EXPECT_EQ(gc.u, before.u);
+  EXPECT_EQ(gc.v, before.v);
+  GasSolverHandle patient(kinsol(), hsdpm::test::params_with(kinsol()));
+  ASSERT_EQ(patient.setup(gc), HSDPM_OK);
+  EXPECT_EQ(patient.advance(gc, 0.0, 1e-3, &report), HSDPM_OK) << patient.last_message();
+  EXPECT_LT(report.mass_residual, 1e-8);
+  EXPECT_GT(report.outer_iterations, 1u);
+  EXPECT_GT(report.linear_iterations, 0u);
+}
+#endif
 
 }  // namespace

@@ -1,5 +1,5 @@
-// Checks the viscous, pressure and convection terms of the implicit_pressure gas solver against an
-// exact solution: single-phase (eps = 1) flow entering a vertical channel between no-slip walls
+// Checks the viscous, pressure and convection terms of each gas solver (implicit_pressure, kinsol)
+// against an exact solution: single-phase (eps = 1) flow entering a vertical channel between no-slip walls
 // with a uniform velocity develops into plane Poiseuille flow, v(x) = 6 U x (W - x) / W^2, whose
 // developed profile (upper part of the channel) must match within 1% at 20 x 40 cells, and whose
 // error must fall at the scheme's second order under refinement (the wall treatment and the
@@ -11,11 +11,10 @@
 #include <cstdio>
 
 #include "gas_harness.hpp"
-#include "gas_solver/implicit_pressure/implicit_pressure.hpp"
+#include "gas_solvers.hpp"
 
 namespace {
 
-using hsdpm::gas_implicit::ImplicitPressure;
 using hsdpm::test::GasCase;
 using hsdpm::test::GasSolverHandle;
 
@@ -30,14 +29,13 @@ struct ChannelResult {
   int steps;
 };
 
-ChannelResult run_channel(unsigned nx, unsigned ny, const char* convection) {
+ChannelResult run_channel(const hsdpm_model* model, unsigned nx, unsigned ny,
+                          const char* convection) {
   GasCase gc(nx, ny, kWidth, kHeight);
   gc.boundary.viscosity = kMu;
   gc.set_inlet(kU);
-  GasSolverHandle solver(hsdpm::sdk::model_descriptor<ImplicitPressure>(),
-                         hsdpm::test::params_with(hsdpm::sdk::model_descriptor<ImplicitPressure>(),
-                                                  {{"convection", convection},
-                                                   {"max_iterations", 400}}));
+  GasSolverHandle solver(model, hsdpm::test::params_with(
+                                    model, {{"convection", convection}, {"max_iterations", 400}}));
   EXPECT_EQ(solver.status(), HSDPM_OK) << solver.message();
   EXPECT_EQ(solver.setup(gc), HSDPM_OK) << solver.last_message();
   // The steady state of backward Euler does not depend on dt; march until it is reached. dt keeps
@@ -78,14 +76,19 @@ ChannelResult run_channel(unsigned nx, unsigned ny, const char* convection) {
   return {worst, steps};
 }
 
-TEST(GasPoiseuille, DevelopedProfileWithinOnePercentAt20x40) {
-  const ChannelResult r = run_channel(20, 40, "upwind");
+class GasPoiseuille : public ::testing::TestWithParam<std::string> {
+ protected:
+  const hsdpm_model* model() const { return hsdpm::test::gas_solver_model(GetParam()); }
+};
+
+TEST_P(GasPoiseuille, DevelopedProfileWithinOnePercentAt20x40) {
+  const ChannelResult r = run_channel(model(), 20, 40, "upwind");
   std::printf("20 x 40: max |v - v_exact| / v_max = %.3e after %d steps\n", r.max_error, r.steps);
   EXPECT_LT(r.max_error, 0.01);
 }
 
-TEST(GasPoiseuille, VanLeerConvectionGivesTheSameDevelopedProfile) {
-  const ChannelResult r = run_channel(20, 40, "van_leer");
+TEST_P(GasPoiseuille, VanLeerConvectionGivesTheSameDevelopedProfile) {
+  const ChannelResult r = run_channel(model(), 20, 40, "van_leer");
   std::printf("20 x 40 van Leer: max error %.3e after %d steps\n", r.max_error, r.steps);
   EXPECT_LT(r.max_error, 0.01);
 }
@@ -93,10 +96,10 @@ TEST(GasPoiseuille, VanLeerConvectionGivesTheSameDevelopedProfile) {
 // Observed order p = log2(e_h / e_{h/2}) on 5 x 10, 10 x 20, 20 x 40 (40 x 80 would take ~15 s,
 // beyond the time budget of the unit tests). Expected 2; the band [1.8, 2.2] allows for the
 // pre-asymptotic ratio of the coarsest pair (5 cells per width).
-TEST(GasPoiseuille, ErrorFallsAtSecondOrderUnderRefinement) {
-  const double e1 = run_channel(5, 10, "upwind").max_error;
-  const double e2 = run_channel(10, 20, "upwind").max_error;
-  const double e3 = run_channel(20, 40, "upwind").max_error;
+TEST_P(GasPoiseuille, ErrorFallsAtSecondOrderUnderRefinement) {
+  const double e1 = run_channel(model(), 5, 10, "upwind").max_error;
+  const double e2 = run_channel(model(), 10, 20, "upwind").max_error;
+  const double e3 = run_channel(model(), 20, 40, "upwind").max_error;
   const double p12 = std::log2(e1 / e2), p23 = std::log2(e2 / e3);
   std::printf("errors %.4e %.4e %.4e; observed order %.3f %.3f\n", e1, e2, e3, p12, p23);
   EXPECT_GT(p12, 1.8);
@@ -104,5 +107,9 @@ TEST(GasPoiseuille, ErrorFallsAtSecondOrderUnderRefinement) {
   EXPECT_GT(p23, 1.8);
   EXPECT_LT(p23, 2.2);
 }
+
+INSTANTIATE_TEST_SUITE_P(EverySolver, GasPoiseuille,
+                         ::testing::ValuesIn(hsdpm::test::gas_solver_names()),
+                         hsdpm::test::solver_param_name);
 
 }  // namespace

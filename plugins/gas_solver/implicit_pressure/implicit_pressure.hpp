@@ -30,7 +30,8 @@ struct Settings {
   int max_iterations = 50;          // pressure corrections per step
   std::string linear_solver = "auto";
   std::string momentum_solver = "bicgstab_jacobi";
-  double linear_tolerance = 1e-12;  // relative residual of the iterative linear solver [-]
+  double linear_tolerance = 1e-12;  // relative residual of the iterative momentum solves [-]
+  double pressure_tolerance = 1e-6; // relative residual of the iterative pressure solves [-]
   int max_linear_iterations = 500;
   std::string convection = "upwind";
   int anderson_depth = 5;           // 0: plain pressure-correction iterations
@@ -59,16 +60,20 @@ class ImplicitPressure : public sdk::GasSolver {
       "description": "pressure-correction iterations per step; a step that has not converged after them is refused (HSDPM_W_RETRY_SMALLER, fields left at t)"
     },
     "linear_solver": {
-      "type": "string", "default": "auto", "enum": ["auto", "sparse_lu", "bicgstab_ilut"],
-      "description": "sparse linear solver for the momentum and pressure systems: sparse_lu (direct, Eigen SparseLU), bicgstab_ilut (Eigen BiCGSTAB with an IncompleteLUT preconditioner) or auto (sparse_lu up to 20000 cells, bicgstab_ilut above)"
+      "type": "string", "default": "auto", "enum": ["auto", "sparse_lu", "bicgstab_ilut", "bicgstab_ilu0"],
+      "description": "sparse linear solver for the pressure system: sparse_lu (direct, Eigen SparseLU), bicgstab_ilut (Eigen BiCGSTAB with an IncompleteLUT preconditioner), bicgstab_ilu0 (BiCGSTAB with an ILU(0) preconditioner written on the 5-point stencil, no allocation per solve) or auto (sparse_lu up to 20000 cells, bicgstab_ilut above)"
     },
     "momentum_solver": {
-      "type": "string", "default": "bicgstab_jacobi", "enum": ["bicgstab_jacobi", "as_pressure"],
-      "description": "linear solver of the two momentum systems: bicgstab_jacobi (Eigen BiCGSTAB with a diagonal preconditioner; the momentum systems are diagonally dominant at fluidized-bed time steps, and this is 2.5 to 4.4 times faster per step than SparseLU at 39 x 60 and 15 x 25) or as_pressure (the linear_solver of the pressure system)"
+      "type": "string", "default": "bicgstab_jacobi", "enum": ["bicgstab_jacobi", "bicgstab_ilu0", "as_pressure"],
+      "description": "linear solver of the two momentum systems: bicgstab_jacobi (Eigen BiCGSTAB with a diagonal preconditioner; the momentum systems are diagonally dominant at fluidized-bed time steps, and this is 2.5 to 4.4 times faster per step than SparseLU at 39 x 60 and 15 x 25), bicgstab_ilu0 (the stencil BiCGSTAB with ILU(0) of linear_solver bicgstab_ilu0) or as_pressure (the linear_solver of the pressure system)"
     },
     "linear_tolerance": {
       "type": "number", "default": 1e-12, "exclusiveMinimum": 0, "maximum": 0.1, "x-units": "1",
-      "description": "relative residual to which the iterative solvers (bicgstab_ilut, bicgstab_jacobi) solve each linear system (unused by sparse_lu)"
+      "description": "relative residual to which the iterative solvers (bicgstab_jacobi, bicgstab_ilu0, bicgstab_ilut) solve the momentum systems (unused by sparse_lu); the momentum equations are not re-checked after the solve, so this stays tight"
+    },
+    "pressure_tolerance": {
+      "type": "number", "default": 1e-6, "exclusiveMinimum": 0, "maximum": 0.5, "x-units": "1",
+      "description": "relative residual to which the iterative solvers (bicgstab_ilu0, bicgstab_ilut) solve the pressure-correction system of each iteration (unused by sparse_lu). The step is accepted on the mass residual of the corrected state, so an inexact correction costs at most extra iterations, never accuracy. Looser is faster (1e-2: about 1.5 to 2 times at 15 x 25 and 39 x 60) but the ILU(0) sweep order is not mirror symmetric, so a symmetric set-up drifts from symmetry by about 1e-5 of this tolerance in m/s per step (4e-7 m/s at 1e-2, 6e-11 m/s at 1e-6)"
     },
     "max_linear_iterations": {
       "type": "integer", "default": 500, "minimum": 1, "maximum": 100000, "x-units": "1",

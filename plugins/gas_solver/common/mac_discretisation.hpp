@@ -1,0 +1,132 @@
+// plugins/gas_solver/common/mac_discretisation.hpp - the discrete gas equations shared by the gas
+// solver plugins (implicit_pressure, kinsol): backward Euler in time, donor-cell continuity,
+// donor-cell (optionally van Leer deferred-correction) momentum convection, the Laplacian part of
+// the viscous stress implicit, drag implicit, on the core's MAC grid (docs/gas.md). Both plugins
+// solve exactly these equations; only the way they iterate differs, so they must agree to their
+// convergence tolerances.
+//
+// Unknowns: p in the nx * ny interior cells; u on the interior x-faces i = 1 .. nx-1 (the side
+// walls i = 0, nx carry u = 0); v on the y-faces j = 1 .. ny (j = 0 is the inlet with a prescribed
+// superficial velocity, j = ny the outlet towards the pressure ghost cells at p_out).
+//
+// Usage per step: begin_step() validates and loads the state at t; then any sequence of
+// update_mass(), update_fluxes(), assemble_u/v() (momentum rows linearised with the current mass
+// fluxes, Picard), mass_residual() and assemble_pressure() (the SIMPLEC Newton matrix of the
+// pressure) on the working state p, u, v; write_back() stores it as the fields at t + dt.
+// Built into a static PIC library linked into each plugin .so (hidden visibility: nothing of it is
+// exported), so the discretisation exists once in the source and once per plugin binary.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include <Eigen/SparseCore>
+
+#include "hsdpm/sdk/plugin.hpp"
+
+namespace hsdpm::gas_common {
+
+constexpr double kGasConstant = 8.314462618;  // R [J mol^-1 K^-1]
+
+using SpMat = Eigen::SparseMatrix<double>;  // column major, as SparseLU wants
+
+// A step that cannot be completed; the fields stay at t and the host is asked for a smaller dt.
+struct StepFailure {
+  const char* why;
+};
+
+// "/key: expected an integer" / "must be an integer" checks for plugin parameters.
+int integer_param(const sdk::json& params, const char* key);
+std::string choice_param(const sdk::json& params, const char* key,
+                         std::initializer_list<const char*> allowed);
+
+// A sparse matrix with a fixed 5-point pattern (entries P, W, E, S, N of each row, -1 where a
+// neighbour is not an unknown); values are refilled in place at every assembly.
+class StencilSystem {
+ public:
+  enum Entry { P = 0, W = 1, E = 2, S = 3, N = 4 };
+
+  void build(int n, const std::vector<std::array<int, 5>>& columns);
+  void clear() { std::fill(a_.valuePtr(), a_.valuePtr() + a_.nonZeros(), 0.0); }
+  void add(int row, Entry k, double value) { a_.valuePtr()[offset_[5 * row + k]] += value; }
+  const SpMat& matrix() const { return a_; }
+  int size() const { return static_cast<int>(a_.rows()); }
+  // Entry k of row r (0 where the neighbour is not an unknown) and its column (-1 then).
+  double entry(int row, Entry k) const {
+    const int o = offset_[5 * row + k];
+    return o < 0 ? 0.0 : a_.valuePtr()[o];
+  }
+  int column(int row, Entry k) const { return columns_[row][k]; }
+
+  Eigen::VectorXd rhs, x;
+
+ private:
+  SpMat a_;
+  std::vector<int> offset_;
+  std::vector<std::array<int, 5>> columns_;
+};
+
+class MacDiscretisation {
+ public:
+  // Sizes the workspaces and builds the three stencil patterns for this grid.
+  void setup(const hsdpm_gas_grid& grid, bool van_leer);
+  // Throws sdk::ArgumentError if `grid` is not the one given to setup().
+  void check_same_grid(const hsdpm_gas_grid& grid) const;
+  // Validates boundary and fields (sdk::ArgumentError naming what is wrong) and loads the state at
+  // t: eps with zero-gradient ghosts, old mass and velocities, the first guess p, u, v = state at t
+  // with the inlet velocity of t + dt.
+  void begin_step(double dt, const hsdpm_gas_fields& fields, const hsdpm_gas_coupling& coupling,
+                  const hsdpm_gas_boundary& boundary);
+
+  void update_mass();    // er = eps rho_g(p) in the interior cells and the top ghost row
+  void update_fluxes();  // donor-cell mass fluxes (eps rho_g u) on every face
+  // Max over cells of |D_c| dt / (eps rho_g)_c, D_c the continuity residual [kg m^-3 s^-1],
+  // stored per cell in `residual`.
+  double mass_residual();
+  // Momentum rows on the unknown faces with the current fluxes: matrix, rhs, x = current u (v),
+  // and the SIMPLEC coefficients d_u (d_v). Requires update_mass() and update_fluxes().
+  void assemble_u();
+  void assemble_v();
+  void store_u(const Eigen::VectorXd& x);  // u on the unknown faces from a solution vector
+  void store_v(const Eigen::VectorXd& x);
+  // The Newton matrix of the pressure, J dp = -D, with the SIMPLEC velocity response
+  // du_f = d_f (dp_left - dp_right) / dx and the donor-cell density response; rhs = -residual,
+  // x = 0. Requires assemble_u/v() and mass_residual() on the same state.
+  void assemble_pressure();
+  // p += dp and the SIMPLEC velocity response; throws StepFailure on a non-positive pressure.
+  void apply_pressure_correction(const Eigen::VectorXd& dp);
+  // The working state as the fields at t + dt, ghost layers included (docs/gas.md).
+  void write_back(hsdpm_gas_fields& fields) const;
+
+  int c(int i, int j) const { return (i + 1) + (j + 1) * (nx + 2); }
+  int fx(int i, int j) const { return i + (j + 1) * (nx + 1); }
+  int fy(int i, int j) const { return (i + 1) + j * (nx + 2); }
+  int cell_unknown(int i, int j) const { return i + j * nx; }
+  int u_unknown(int i, int j) const { return (i - 1) + j * (nx - 1); }
+  int v_unknown(int i, int j) const { return i + (j - 1) * nx; }
+  int n_u() const { return (nx - 1) * ny; }
+  int n_v() const { return nx * ny; }
+  int n_p() const { return nx * ny; }
+
+  int nx = 0, ny = 0;
+  double dx = 0, dy = 0;
+  bool van_leer_on = false;
+  // The step: dt, gas properties, boundary and coupling of the current begin_step().
+  double dt = 0, mu = 0, p_out = 0, beta = 0, gx = 0, gy = 0;  // beta = drho_g/dp = M / (R T)
+  bool no_slip = true;
+  const double* inlet = nullptr;
+  hsdpm_gas_coupling coupling{};
+  // Cells, ABI layout with ghosts.
+  std::vector<double> p, er, er_old, eps, eps_old;
+  // Faces, ABI layout.
+  std::vector<double> u, v, u_old, v_old, d_u, d_v, flux_x, flux_y;
+  std::vector<double> residual;  // interior cells, index i + j nx
+  StencilSystem mom_u, mom_v, pressure;
+
+ private:
+  double div_at(int i, int j) const {
+    return (u[fx(i + 1, j)] - u[fx(i, j)]) / dx + (v[fy(i, j + 1)] - v[fy(i, j)]) / dy;
+  }
+};
+
+}  // namespace hsdpm::gas_common

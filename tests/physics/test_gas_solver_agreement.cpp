@@ -1,0 +1,119 @@
+// Checks that the two gas solvers, implicit_pressure (pressure-correction iterations) and kinsol
+// (Newton-Krylov on the coupled system), which solve the same discrete equations
+// (gas_solver/common), give the same transient: a jet into a fixed bed of prescribed, non-uniform
+// void fraction, over 0.2 s (2000 steps of 1e-4 s, the paper's step).
+//
+// Tolerance, from the solvers' convergence criteria. Each step's state satisfies the discrete
+// equations to a scaled residual below tol = 1e-10: a relative mass error per cell, which (the
+// storage term eps M/(RT) p/dt dominating the pressure row) is a relative pressure error of the
+// same size, and for kinsol also a velocity error below tol * velocity_scale (1 m/s). Two states
+// of one step may thus differ by 2 tol p_out = 2e-5 Pa in pressure. A pressure difference dp
+// across a cell of height dy accelerates the gas by 2 dp / (rho_g dy) over dt: 1e-4 * 4e-5 /
+// (1.2 * 0.01) = 3.3e-7 m/s. These per-step bounds are what the test checks over the whole run:
+// differences must not accumulate from step to step, because backward Euler damps the acoustic
+// modes that carry pressure errors (c dt / dy = 343 * 1e-4 / 0.01 = 3.4 per step) and the drag
+// (relaxation time eps rho_g / k ~ 2e-4 s in the bed) damps velocity errors. (Summed over 2000
+// steps without damping they would allow 0.04 Pa and 7e-4 m/s, 1e-4 of the jet velocity.)
+// Measured: 9e-7 Pa and 7e-9 m/s (docs/gas.md).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "gas_harness.hpp"
+#include "gas_solvers.hpp"
+
+namespace {
+
+using hsdpm::test::GasCase;
+using hsdpm::test::GasSolverHandle;
+
+constexpr double kW = 0.12, kH = 0.24, kD = 1e-3, kMu = 1.8e-5;
+constexpr double kBackground = 0.3, kJet = 3.0;  // superficial velocities [m/s]
+constexpr double kTol = 1e-10;
+
+// A bed of height ~0.15 m with a void fraction varying in x and y (0.36 .. 0.52), a smooth
+// transition to the freeboard (eps = 1).
+double bed_eps(double x, double y) {
+  const double bed = 0.44 + 0.06 * std::sin(2.0 * M_PI * x / kW) * std::cos(M_PI * y / 0.15) +
+                     0.02 * std::cos(6.0 * M_PI * x / kW);
+  const double s = 0.5 * (1.0 + std::tanh((y - 0.15) / 0.01));
+  return bed + (1.0 - bed) * s;
+}
+
+// Ergun coefficient with a fixed reference interstitial speed of 0.5 m/s in the inertial term, so
+// that both solvers see the same coupling arrays (they are inputs, not functions of the solution).
+double ergun_k(double eps) {
+  const double phi = 1.0 - eps;
+  return 150.0 * phi * phi * kMu / (eps * kD * kD) + 1.75 * phi * 1.2 * 0.5 / kD;
+}
+
+std::unique_ptr<GasCase> make_case() {
+  auto gc = std::make_unique<GasCase>(12, 24, kW, kH);
+  for (int j = -1; j <= gc->ny(); ++j)
+    for (int i = -1; i <= gc->nx(); ++i)
+      gc->eps[gc->c(i, j)] = bed_eps(gc->x_centre(i), gc->y_centre(j));
+  gc->eps_old = gc->eps;
+  for (int j = -1; j <= gc->ny(); ++j)
+    for (int i = 0; i <= gc->nx(); ++i) {
+      const int a = std::max(i - 1, 0), b = std::min(i, gc->nx() - 1);
+      gc->k_x[gc->fx(i, j)] = ergun_k(0.5 * (gc->eps[gc->c(a, j)] + gc->eps[gc->c(b, j)]));
+    }
+  for (int j = 0; j <= gc->ny(); ++j)
+    for (int i = -1; i <= gc->nx(); ++i) {
+      const int a = std::max(j - 1, 0), b = std::min(j, gc->ny() - 1);
+      gc->k_y[gc->fy(i, j)] = ergun_k(0.5 * (gc->eps[gc->c(i, a)] + gc->eps[gc->c(i, b)]));
+    }
+  // The gas starts at rest at the outlet pressure; the jet and the background flow switch on at
+  // t = 0 and build the bed's pressure drop during the run.
+  for (int i = 0; i < gc->nx(); ++i) gc->inlet_v[i] = (i == 5 || i == 6) ? kJet : kBackground;
+  return gc;
+}
+
+TEST(GasSolverAgreement, JetIntoNonUniformBedOver02s) {
+  const auto names = hsdpm::test::gas_solver_names();
+  if (names.size() < 2) GTEST_SKIP() << "kinsol is not in this build (no SUNDIALS)";
+  std::unique_ptr<GasCase> a = make_case(), b = make_case();
+  const auto* ma = hsdpm::test::gas_solver_model("implicit_pressure");
+  const auto* mb = hsdpm::test::gas_solver_model("kinsol");
+  GasSolverHandle sa(ma, hsdpm::test::params_with(ma, {{"tolerance", kTol}}));
+  GasSolverHandle sb(mb, hsdpm::test::params_with(mb, {{"tolerance", kTol}}));
+  ASSERT_EQ(sa.status(), HSDPM_OK) << sa.message();
+  ASSERT_EQ(sb.status(), HSDPM_OK) << sb.message();
+  ASSERT_EQ(sa.setup(*a), HSDPM_OK);
+  ASSERT_EQ(sb.setup(*b), HSDPM_OK);
+  const double dt = 1e-4;
+  double worst_p = 0.0, worst_u = 0.0, dp_bed = 0.0, v_max = 0.0;
+  unsigned long iters_a = 0, iters_b = 0, lin_a = 0, lin_b = 0;
+  for (int step = 0; step < 2000; ++step) {
+    hsdpm_gas_step_report ra{}, rb{};
+    ASSERT_EQ(sa.advance(*a, step * dt, dt, &ra), HSDPM_OK) << "step " << step << " " << sa.last_message();
+    ASSERT_EQ(sb.advance(*b, step * dt, dt, &rb), HSDPM_OK) << "step " << step << " " << sb.last_message();
+    iters_a += ra.outer_iterations;
+    iters_b += rb.outer_iterations;
+    lin_a += ra.linear_iterations;
+    lin_b += rb.linear_iterations;
+    for (int j = 0; j < a->ny(); ++j)
+      for (int i = 0; i < a->nx(); ++i)
+        worst_p = std::max(worst_p, std::fabs(a->p[a->c(i, j)] - b->p[b->c(i, j)]));
+    for (size_t k = 0; k < a->u.size(); ++k) worst_u = std::max(worst_u, std::fabs(a->u[k] - b->u[k]));
+    for (size_t k = 0; k < a->v.size(); ++k) {
+      worst_u = std::max(worst_u, std::fabs(a->v[k] - b->v[k]));
+      v_max = std::max(v_max, std::fabs(a->v[k]));
+    }
+    if ((step + 1) % 500 == 0)
+      std::printf("t = %.2f s: max |dp| %.3e Pa, max |du|,|dv| %.3e m/s\n", (step + 1) * dt,
+                  worst_p, worst_u);
+  }
+  dp_bed = a->p[a->c(5, 0)] - a->boundary.outlet_pressure;
+  std::printf("bottom gauge pressure %.1f Pa, max |v| %.2f m/s; outer iterations %lu / %lu, "
+              "linear %lu / %lu (implicit_pressure / kinsol)\n",
+              dp_bed, v_max, iters_a, iters_b, lin_a, lin_b);
+  EXPECT_GT(dp_bed, 100.0);  // the case is not trivial: the flow builds a bed pressure drop
+  EXPECT_LT(worst_p, 2e-5);
+  EXPECT_LT(worst_u, 3.3e-7);
+}
+
+}  // namespace
