@@ -39,6 +39,10 @@ add_library(hsdpm_core STATIC
   src/gas/probes.cpp
   src/io/probes_csv.cpp
   src/simulation/gas_run.cpp
+  src/simulation/run_common.cpp
+  src/coupling/void_fraction.cpp
+  src/coupling/coupling.cpp
+  src/simulation/coupled_run.cpp
 )
 add_library(hsdpm::core ALIAS hsdpm_core)
 set_target_properties(hsdpm_core PROPERTIES EXPORT_NAME core OUTPUT_NAME hsdpm)

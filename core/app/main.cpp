@@ -20,6 +20,7 @@
 #include "hsdpm/error.hpp"
 #include "hsdpm/io/atomic_file.hpp"
 #include "hsdpm/plugin/registry.hpp"
+#include "hsdpm/simulation/coupled_run.hpp"
 #include "hsdpm/simulation/gas_run.hpp"
 #include "hsdpm/simulation/granular_run.hpp"
 #include "hsdpm/simulation/interrupt.hpp"
@@ -228,31 +229,47 @@ int cmd_run(const RunArgs& opt) {
                             " already holds a run; pass --overwrite to replace it (or choose another --out)");
   fs::create_directories(out_dir);
   // What an earlier run left there must not be mistaken for this run's results.
-  for (const char* stale : {"summary.json", "energy.csv", "probes.csv"}) fs::remove(out_dir / stale);
+  for (const char* stale : {"summary.json", "energy.csv", "probes.csv", "settled.csv"}) fs::remove(out_dir / stale);
   hsdpm::io::write_file_atomically(out_dir / "case.resolved.json", loaded.resolved.dump(2) + "\n");
 
   const bool has_gas = !loaded.resolved.value("gas", json()).is_null();
-  if (has_gas && loaded.resolved["particles"]["count"].get<uint64_t>() > 0) {
-    std::cout << "hsdpm run: case '" << name << "' is valid; wrote " << (out_dir / "case.resolved.json").string()
-              << "\n"
-              << "hsdpm run: coupled gas-particle runs land with the coupling (issue 5), so nothing was simulated\n"
-              << "           (granular-only cases, \"gas\": null, and gas-only cases, particles.count 0, do run)\n";
-    return kExitOk;
-  }
+  const bool has_particles = loaded.resolved["particles"]["count"].get<uint64_t>() > 0;
+  const bool coupled = has_gas && has_particles;
 
   hsdpm::simulation::RunOptions options;
   options.out_dir = out_dir;
-  const auto outcome = has_gas ? hsdpm::simulation::run_gas(loaded, registry, options)
-                               : hsdpm::simulation::run_granular(loaded, registry, options);
+  const auto outcome = coupled   ? hsdpm::simulation::run_coupled(loaded, registry, options)
+                       : has_gas ? hsdpm::simulation::run_gas(loaded, registry, options)
+                                 : hsdpm::simulation::run_granular(loaded, registry, options);
   const json& s = outcome.summary;
   const std::string where = out_dir.string();
+  if (outcome.status == "interrupted" && s.contains("settle") && !s["settle"]["completed"].get<bool>()) {
+    std::cerr << "hsdpm run: interrupted by " << hsdpm::simulation::InterruptGuard::signal_name(outcome.signal)
+              << " while settling (initialization.settle), at t = "
+              << number_text(s["settle"]["simulated_time"].get<double>()) << " of "
+              << number_text(s["settle"]["duration"].get<double>())
+              << " s; saved case.resolved.json and summary.json (status \"interrupted\") in " << where << "\n";
+    return kExitRunFailure;
+  }
   if (outcome.status == "interrupted") {
     std::cerr << "hsdpm run: interrupted by " << hsdpm::simulation::InterruptGuard::signal_name(outcome.signal)
               << " at t = " << number_text(s["simulated_time"].get<double>()) << " of "
               << number_text(s["end_time"].get<double>()) << " s (" << s["steps"].get<uint64_t>()
-              << " steps); saved case.resolved.json, " << (has_gas ? "probes.csv" : "energy.csv")
+              << " steps); saved case.resolved.json, "
+              << (coupled ? "probes.csv and energy.csv" : has_gas ? "probes.csv" : "energy.csv")
               << " up to that time and summary.json (status \"interrupted\") in " << where << "\n";
     return kExitRunFailure;
+  }
+  if (coupled) {
+    const json& split = s["time_split"];
+    std::cout << "hsdpm run: case '" << name << "' completed: t = " << number_text(s["simulated_time"].get<double>())
+              << " s, " << s["steps"].get<uint64_t>() << " steps, " << s["particles"].get<uint64_t>()
+              << " particles, " << s["collisions"].get<uint64_t>() << " collisions in "
+              << number_text(s["wall_seconds"].get<double>()) << " s (collisions "
+              << number_text(split["collisions"].get<double>()) << " s, gas " << number_text(split["gas"].get<double>())
+              << " s, drag " << number_text(split["drag"].get<double>()) << " s, void fraction "
+              << number_text(split["void_fraction"].get<double>()) << " s); results in " << where << "\n";
+    return kExitOk;
   }
   if (has_gas) {
     std::cout << "hsdpm run: case '" << name << "' completed: t = " << number_text(s["simulated_time"].get<double>())

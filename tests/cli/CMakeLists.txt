@@ -12,3 +12,8 @@ add_dependencies(run_test hsdpm ${hsdpm_all_plugins})
 # configs/examples/gas_column.json.
 hsdpm_add_gtest(gas_run_test SOURCES gas_run_test.cpp LABELS cli)
 add_dependencies(gas_run_test hsdpm ${hsdpm_all_plugins})
+
+# `hsdpm run` on coupled cases (gas and particles): settling, the run directory, settled.csv as a
+# placement file, interrupts, gas retries and failures (fake gas solver fixture).
+hsdpm_add_gtest(coupled_run_test SOURCES coupled_run_test.cpp LABELS cli)
+add_dependencies(coupled_run_test hsdpm ${hsdpm_all_plugins})

@@ -1,8 +1,8 @@
 // `hsdpm run` on gas-only cases (gas given, particles.count 0) end to end, driven by the fake gas
 // solver fixture (plugins/testing/fake_gas_solver.c: plug flow of the inflow, p += rate dt, retries
 // and failures on request), so every number checked here is known exactly: probes.csv's header and
-// rows, summary.json's keys and sums, the dt/2 retry rule, failures and interrupts, and the dispatch
-// of `hsdpm run` (gas with particles: the coupling is not in this build). With the real
+// rows, summary.json's keys and sums, the dt/2 retry rule, failures and interrupts (gas with
+// particles is a coupled run: coupled_run_test.cpp). With the real
 // implicit_pressure solver a small gas column is run too (GasColumnWithImplicitPressure).
 #include <gtest/gtest.h>
 
@@ -217,17 +217,6 @@ TEST_F(GasRunTest, SigintStopsTheRunCleanly) {
   const auto rows = probe_rows(kHeader);
   ASSERT_FALSE(rows.empty());
   EXPECT_DOUBLE_EQ(rows.back()[0], s["simulated_time"].get<double>()) << "a final row at the time it stopped";
-}
-
-// Gas with particles: valid, case.resolved.json written, nothing simulated (the coupling, issue 5).
-TEST_F(GasRunTest, GasWithParticlesSaysTheCouplingIsNotInThisBuild) {
-  json c = gas_case(0.01, json::object());
-  c["particles"]["count"] = 10;
-  ASSERT_EQ(run(c), 0) << err();
-  EXPECT_NE(out().find("coupling (issue 5)"), std::string::npos) << out();
-  EXPECT_TRUE(fs::exists(out_dir() / "case.resolved.json"));
-  EXPECT_FALSE(fs::exists(out_dir() / "summary.json"));
-  EXPECT_FALSE(fs::exists(out_dir() / "probes.csv"));
 }
 
 // The real solver on configs/examples/gas_column.json: a 0.15 m x 0.5 m column of air, 15 x 25

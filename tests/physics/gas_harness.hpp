@@ -5,6 +5,7 @@
 // mu_g = 1.8e-5 Pa s, p_out = 101325 Pa, g = (0, -9.81) m/s^2, no-slip side walls.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -63,6 +64,21 @@ struct GasCase {
   void set_eps(double e) {
     std::fill(eps.begin(), eps.end(), e);
     std::fill(eps_old.begin(), eps_old.end(), e);
+  }
+  // The implicit drag coefficient on every face from the mean void fraction of its two cells
+  // (a boundary face takes its one interior cell's): k_face = k_of_eps(eps_face).
+  template <class KOfEps>
+  void set_face_drag_from_eps(KOfEps k_of_eps) {
+    for (int j = -1; j <= ny(); ++j)
+      for (int i = 0; i <= nx(); ++i) {
+        const int a = std::max(i - 1, 0), b = std::min(i, nx() - 1);
+        k_x[fx(i, j)] = k_of_eps(0.5 * (eps[c(a, j)] + eps[c(b, j)]));
+      }
+    for (int j = 0; j <= ny(); ++j)
+      for (int i = -1; i <= nx(); ++i) {
+        const int a = std::max(j - 1, 0), b = std::min(j, ny() - 1);
+        k_y[fy(i, j)] = k_of_eps(0.5 * (eps[c(i, a)] + eps[c(i, b)]));
+      }
   }
   // Superficial inflow velocity on every bottom face.
   void set_inlet(double superficial) {

@@ -23,7 +23,7 @@ endforeach()
 
 # Particle storage and initial placement (random packing, lattice, file, initial velocities); the
 # polydisperse tests sample the built-in lognormal plugin.
-hsdpm_add_gtest(hsdpm_unit_particles SOURCES test_particles.cpp test_placement.cpp LABELS unit)
+hsdpm_add_gtest(hsdpm_unit_particles SOURCES test_particles.cpp test_placement.cpp test_random.cpp LABELS unit)
 if(TARGET hsdpm_size_distribution_basic)
   add_dependencies(hsdpm_unit_particles hsdpm_size_distribution_basic)
 endif()
@@ -31,3 +31,6 @@ endif()
 # The core's gas phase without a real solver: grid layout (the ABI's), hydrostatic start, inflow
 # (time tables, jets), probe interpolation and probes.csv.
 hsdpm_add_gtest(hsdpm_unit_gas SOURCES test_gas_grid.cpp test_gas_boundary.cpp test_gas_probes.cpp LABELS unit)
+
+# The void fraction of the gas cells from particle positions (exact disc-cell overlaps, issue 5).
+hsdpm_add_gtest(hsdpm_unit_void_fraction SOURCES void_fraction_test.cpp LABELS unit)

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -428,6 +429,26 @@ TEST_F(FilePlacement, TouchingIsAllowedAndPeriodicImagesAreChecked) {
   c["domain"]["periodic"] = {true, false};
   const std::string message = error_of(c, uniform(0.004));
   EXPECT_NE(message.find(":3: the particle overlaps the one on line 2"), std::string::npos) << message;
+}
+
+TEST_F(FilePlacement, RoundOffOverlapOfAnEngineBedIsAcceptedARealOneIsNot) {
+  // A settled.csv holds the engine's state, whose pairs may overlap by round-off up to the engine's
+  // tolerance, 1e-9 of the sum of radii (engine.cpp kOverlapTolerance). d = 4 mm: sum of radii 4 mm,
+  // so centres 4 mm (1 - 5e-10) apart (2 pm overlap) are accepted, 4 mm (1 - 1e-8) apart refused.
+  const auto bed = [](double x0, double x1) {
+    std::ostringstream text;
+    text.precision(17);
+    text << "x,y,d\n" << x0 << ",0.01,0.004\n";
+    if (x1 > 0.0) text << x1 << ",0.01,0.004\n";
+    return text.str();
+  };
+  const Particles p = place(file_case(write(bed(0.01, 0.014 - 0.004 * 5e-10)), 2), uniform(0.004));
+  EXPECT_EQ(p.size(), 2u);
+  const std::string message = error(bed(0.01, 0.014 - 0.004 * 1e-8), 2);
+  EXPECT_NE(message.find(":3: the particle overlaps the one on line 2 (centre distance"), std::string::npos) << message;
+  // The same at a wall (relative to the diameter): through the wall by 5e-10 d is in, by 1e-8 d out.
+  EXPECT_EQ(place(file_case(write(bed(0.002 - 0.004 * 5e-10, 0.0)), 1), uniform(0.004)).size(), 1u);
+  EXPECT_NE(error(bed(0.002 - 0.004 * 1e-8, 0.0), 1).find(":2: the particle at"), std::string::npos);
 }
 
 // --- initial velocities -----------------------------------------------------------------------

@@ -33,6 +33,10 @@ namespace {
 using json = nlohmann::json;
 using Vec = std::array<double, kDim>;
 
+// A file placement's tolerated overlap, relative to the sum of radii: the collision engine's own
+// (engine.cpp kOverlapTolerance), so a bed the engine accepted is accepted when read back.
+constexpr double kFileOverlapTolerance = 1e-9;
+
 // Random streams under particles.seed (the index is the particle index).
 constexpr uint64_t kStreamDiameter = 0;
 constexpr uint64_t kStreamPosition = 1;
@@ -452,8 +456,9 @@ bool place_file(const Setup& s, Particles& p) {
     const double r = 0.5 * row.value[2];
     for (int k = 0; k < kDim; ++k) {
       const double x = row.value[k];
+      const double tol = kFileOverlapTolerance * row.value[2];
       const bool inside = s.periodic[k] ? (x >= domain.lo[k] && x < domain.hi[k])
-                                        : (x - r >= domain.lo[k] && x + r <= domain.hi[k]);
+                                        : (x - r >= domain.lo[k] - tol && x + r <= domain.hi[k] + tol);
       if (!inside) {
         throw InputError(path + ":" + std::to_string(row.line) + ": the particle at (" + num(row.value[0]) +
                          ", " + num(row.value[1]) + ") with d = " + num(row.value[2]) +
@@ -470,7 +475,9 @@ bool place_file(const Setup& s, Particles& p) {
     d_max = std::max(d_max, row.value[2]);
   }
 
-  // Overlaps (touching is allowed: the file is the user's).
+  // Overlaps (touching is allowed: the file is the user's). A bed the engine wrote (settled.csv)
+  // may overlap or cross a wall by round-off, which the engine itself tolerates up to
+  // kFileOverlapTolerance of the sum of radii (of the diameter at a wall); beyond that it is refused.
   CellGrid grid(domain, s.periodic, d_max * (1.0 + 1e-6), rows.size());
   for (uint32_t i = 0; i < rows.size(); ++i) {
     const Vec x = position(p, i);
@@ -478,8 +485,9 @@ bool place_file(const Setup& s, Particles& p) {
     double distance = 0.0;
     const bool overlaps = grid.any_near(x, [&](uint32_t j) {
       const double contact = p.radius[i] + p.radius[j];
+      const double allowed = contact * (1.0 - kFileOverlapTolerance);
       const double d2 = norm2(grid.separation(x, position(p, j)));
-      if (d2 >= contact * contact) return false;
+      if (d2 >= allowed * allowed) return false;
       hit = j;
       distance = std::sqrt(d2);
       return true;

@@ -20,6 +20,7 @@
 #include "hsdpm/io/progress.hpp"
 #include "hsdpm/simulation/interrupt.hpp"
 #include "hsdpm/version.h"
+#include "run_common.hpp"
 
 namespace hsdpm::simulation {
 
@@ -27,17 +28,12 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-std::string number_text(double x) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.6g", x);
-  return buffer;
-}
+using detail::Clock;
+using detail::number_text;
+using detail::probe_values;
+using detail::seconds_since;
+using detail::write_summary;
+using detail::writes_csv;
 
 bool all_finite(const std::vector<double>& a, size_t* where) {
   for (size_t k = 0; k < a.size(); ++k) {
@@ -121,49 +117,24 @@ struct RunState {
   Clock::time_point started = Clock::now();
 };
 
-bool writes_csv(const json& resolved) {
-  for (const auto& f : resolved["output"]["formats"])
-    if (f == "csv") return true;
-  return false;
-}
-
 json summary_json(const std::string& status, const json& resolved, const gas::GasGrid& grid,
                   const GasStepStats& stats, const RunState& state) {
-  json residual = std::isfinite(stats.max_mass_residual) ? json(stats.max_mass_residual) : json(nullptr);
-  return {
+  json summary = {
       {"status", status},
       {"simulated_time", state.time},
       {"end_time", resolved["time"]["end"]},
       {"steps", state.steps},
       {"wall_seconds", seconds_since(state.started)},
-      {"gas_seconds", stats.seconds},
-      {"gas_outer_iterations", stats.outer_iterations},
-      {"gas_linear_iterations", stats.linear_iterations},
-      {"max_mass_residual", residual},
-      {"gas_sub_steps", stats.sub_steps},
-      {"gas_retries", stats.retries},
-      {"gas_cells", json::array({grid.nx(), grid.ny()})},
-      {"depth", grid.depth()},
       {"particles", 0},
       {"hsdpm_version", HSDPM_VERSION_STRING},
   };
-}
-
-void write_summary(const fs::path& out_dir, const json& summary) {
-  io::write_file_atomically(out_dir / "summary.json", summary.dump(2) + "\n");
+  summary.update(detail::gas_summary(stats, grid));
+  return summary;
 }
 
 std::string saved_text(const std::optional<io::ProbesCsv>& probes) {
   if (!probes) return "summary.json";
   return "probes.csv (t = 0 to " + number_text(probes->last_time()) + " s) and summary.json";
-}
-
-std::vector<double> probe_values(const gas::GasGrid& grid, const gas::GasFields& fields,
-                                 const std::vector<gas::Probe>& probes, double outlet_pressure) {
-  std::vector<double> values;
-  values.reserve(probes.size());
-  for (const auto& p : probes) values.push_back(gas::sample(grid, fields, p, outlet_pressure));
-  return values;
 }
 
 }  // namespace

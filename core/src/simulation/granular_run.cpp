@@ -23,6 +23,7 @@
 #include "hsdpm/plugin/models.hpp"
 #include "hsdpm/simulation/interrupt.hpp"
 #include "hsdpm/version.h"
+#include "run_common.hpp"
 
 namespace hsdpm::simulation {
 
@@ -30,70 +31,19 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
-using Clock = std::chrono::steady_clock;
+using detail::Clock;
+using detail::EnergyOutput;
+using detail::make_closure;
+using detail::seconds_since;
+using detail::write_summary;
+using detail::writes_csv;
 using Vec = std::array<double, kDim>;
-
-// The energy.csv columns (contract: ARCHITECTURE.md "a run directory").
-const std::vector<std::string> kEnergyColumns = {
-    "time", "kinetic_translational", "kinetic_rotational", "granular_temperature",
-    "collisions_particle_particle", "collisions_particle_wall"};
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-// A closure of the case, created from its resolved slot {plugin, params} at a dotted path such as
-// "collisions.particle_particle". load_case has resolved and validated the slot already, against
-// the same registry; resolving it again gives the same model.
-template <class Model>
-Model make_closure(const config::LoadedCase& loaded, plugin::Registry& registry, hsdpm_kind kind,
-                   const std::string& path) {
-  std::string pointer = "/" + path;
-  for (char& c : pointer) c = c == '.' ? '/' : c;
-  const json& slot = loaded.resolved.at(json::json_pointer(pointer));
-  const plugin::ModelEntry entry =
-      registry.resolve(kind, slot.at("plugin").get<std::string>(), loaded.base_dir, path + ".plugin");
-  return Model(entry, slot.value("params", json::object()));
-}
 
 // The closures of a granular run.
 struct Closures {
   plugin::SizeDistribution sizes;
   plugin::CollisionModel particle_particle;
   plugin::CollisionModel particle_wall;
-};
-
-// energy.csv: a row at every multiple of the interval (t = 0 first) and one at the time the run
-// stopped, if that is not a multiple.
-class EnergyOutput {
- public:
-  EnergyOutput(const fs::path& file, double interval, double dt)
-      : csv_(file, kEnergyColumns), interval_(interval), tolerance_(1e-6 * dt) {}
-
-  // Writes a row if t reached the next multiple of the interval.
-  void at_step_end(double t, const Particles& p, const EngineCounters& c) {
-    if (t + tolerance_ < next_index_ * interval_) return;
-    write(t, p, c);
-    next_index_ = static_cast<uint64_t>(std::floor((t + tolerance_) / interval_)) + 1;
-  }
-  // The final row when the run ends between two multiples of the interval.
-  void at_end(double t, const Particles& p, const EngineCounters& c) {
-    if (csv_.rows() == 0 || t != last_time_) write(t, p, c);
-  }
-  double last_time() const { return last_time_; }
-
- private:
-  void write(double t, const Particles& p, const EngineCounters& c) {
-    csv_.write_row({t, p.kinetic_energy_translational(), p.kinetic_energy_rotational(),
-                    p.granular_temperature(), c.collisions_particle_particle,
-                    c.collisions_particle_wall});
-    last_time_ = t;
-  }
-  io::CsvWriter csv_;
-  double interval_;
-  double tolerance_;  // [s]; output times are compared with step ends computed as k * dt
-  uint64_t next_index_ = 0;
-  double last_time_ = 0.0;
 };
 
 // What the loop needs from the case.
@@ -148,40 +98,17 @@ bool time_loop(Particles& particles, CollisionEngine& engine, const LoopSettings
 
 json summary_json(const std::string& status, const json& resolved, const Particles& particles,
                   const CollisionEngine& engine, const RunState& state) {
-  const EngineCounters& c = engine.counters();
-  const uint64_t collisions = c.collisions_particle_particle + c.collisions_particle_wall;
-  const double engine_s = state.engine_seconds;
-  const auto per_engine_second = [&](double n) { return engine_s > 0 ? n / engine_s : 0.0; };
-  return {
+  json summary = {
       {"status", status},
       {"simulated_time", engine.time()},
       {"end_time", resolved["time"]["end"]},
       {"steps", state.steps},
       {"wall_seconds", seconds_since(state.started)},
-      {"engine_seconds", engine_s},
-      {"collisions", collisions},
-      {"collisions_per_second", per_engine_second(static_cast<double>(collisions))},
-      {"collisions_particle_particle", c.collisions_particle_particle},
-      {"collisions_particle_wall", c.collisions_particle_wall},
-      {"events_per_second", per_engine_second(static_cast<double>(c.events_scheduled))},
-      {"tc_elastic", c.tc_elastic},
-      {"tc_fraction", collisions > 0 ? static_cast<double>(c.tc_elastic) / static_cast<double>(collisions) : 0.0},
-      {"max_collisions_per_particle_step", c.max_collisions_per_particle_step},
-      {"neighbor_rebuilds", c.neighbor_rebuilds},
-      {"energy_dissipated", c.energy_dissipated},
-      {"particles", particles.size()},
-      {"hsdpm_version", HSDPM_VERSION_STRING},
   };
-}
-
-void write_summary(const fs::path& out_dir, const json& summary) {
-  io::write_file_atomically(out_dir / "summary.json", summary.dump(2) + "\n");
-}
-
-bool writes_csv(const json& resolved) {
-  for (const auto& f : resolved["output"]["formats"])
-    if (f == "csv") return true;
-  return false;
+  summary.update(detail::engine_summary(engine, state.engine_seconds));
+  summary["particles"] = particles.size();
+  summary["hsdpm_version"] = HSDPM_VERSION_STRING;
+  return summary;
 }
 
 // "energy.csv (t = 0 to 0.0123 s) and summary.json" for messages.

@@ -1,0 +1,292 @@
+// coupling.cpp - interpolation weights, batched drag, source terms and the kick (see coupling.hpp).
+#include "hsdpm/coupling/coupling.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "hsdpm/error.hpp"
+
+namespace hsdpm::coupling {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Linear weights along one direction for nodes at origin + (k + shift) h carried for k = lo .. hi:
+// the two nodes around pos (clamped into [lo, hi], so outside the carried range the missing node's
+// weight lands on its neighbour) and the weight t of the upper one. hi < lo: no nodes (weights 0).
+struct Linear {
+  int k0, k1;
+  double w0, w1;
+};
+
+// floor(s) for |s| < 2^31 without the libm call std::floor is on baseline x86-64: exact.
+inline int floor_int(double s) {
+  const int k = static_cast<int>(s);
+  return k - (s < static_cast<double>(k) ? 1 : 0);
+}
+
+// inv_h = 1 / h.
+inline Linear linear(double pos, double origin, double inv_h, double shift, int lo, int hi) {
+  if (hi < lo) return {lo, lo, 0.0, 0.0};
+  // Clamped before the floor so that a position far outside (or not finite) stays in range.
+  const double s = std::clamp((pos - origin) * inv_h - shift, static_cast<double>(lo - 1), static_cast<double>(hi + 1));
+  const int k = floor_int(s);
+  const double t = s - static_cast<double>(k);
+  return {std::clamp(k, lo, hi), std::clamp(k + 1, lo, hi), 1.0 - t, t};
+}
+
+// Node (i, j) of a staggered array is at offset + i + j * stride (GasGrid::fx, fy, c). Raw
+// pointers and strides held in registers: stores to the uint32_t index array could otherwise
+// alias GasGrid's uint32_t sizes and force a reload per index.
+inline void fill(uint32_t* idx, double* w, const Linear& lx, const Linear& ly, int offset, int stride) {
+  const int b0 = offset + ly.k0 * stride, b1 = offset + ly.k1 * stride;
+  idx[0] = static_cast<uint32_t>(b0 + lx.k0);
+  idx[1] = static_cast<uint32_t>(b0 + lx.k1);
+  idx[2] = static_cast<uint32_t>(b1 + lx.k0);
+  idx[3] = static_cast<uint32_t>(b1 + lx.k1);
+  w[0] = lx.w0 * ly.w0;
+  w[1] = lx.w1 * ly.w0;
+  w[2] = lx.w0 * ly.w1;
+  w[3] = lx.w1 * ly.w1;
+}
+
+inline double gather(const Stencils& s, size_t a, const double* field) {
+  const uint32_t* idx = &s.index[4 * a];
+  const double* w = &s.weight[4 * a];
+  return w[0] * field[idx[0]] + w[1] * field[idx[1]] + w[2] * field[idx[2]] + w[3] * field[idx[3]];
+}
+
+std::string choice_error(const char* key, const std::string& got, const char* allowed) {
+  return std::string(key) + ": must be " + allowed + ", got \"" + got + "\"";
+}
+
+}  // namespace
+
+CouplingSettings CouplingSettings::from_case(const nlohmann::json& resolved_case) {
+  const nlohmann::json coupling = resolved_case.value("coupling", nlohmann::json::object());
+  CouplingSettings s;
+  s.void_fraction = void_fraction_model(coupling.value("void_fraction", std::string("hoomans")));
+  const std::string source = coupling.value("source", std::string("particle"));
+  if (source == "particle") s.source = SourceModel::particle;
+  else if (source == "two_fluid") s.source = SourceModel::two_fluid;
+  else throw InputError(choice_error("coupling.source", source, "\"particle\" or \"two_fluid\""));
+  const std::string integration = coupling.value("integration", std::string("explicit"));
+  if (integration == "explicit") s.integration = Integration::explicit_first_order;
+  else if (integration == "semi_implicit") s.integration = Integration::semi_implicit;
+  else throw InputError(choice_error("coupling.integration", integration, "\"explicit\" or \"semi_implicit\""));
+  s.min_void_fraction = coupling.value("min_void_fraction", 0.2);
+  return s;
+}
+
+ParticleCoupling::ParticleCoupling(const gas::GasGrid& grid, const CouplingSettings& settings,
+                                   const plugin::DragLaw& drag, double mu_g, size_t n)
+    : grid_(grid), settings_(settings), drag_(drag), mu_g_(mu_g) {
+  sx_.resize(n);
+  sy_.resize(n);
+  sc_.resize(n);
+  cell_p_.assign(n, 0);
+  grad_x_.assign(grid.n_xfaces(), 0.0);
+  grad_y_.assign(grid.n_yfaces(), 0.0);
+  for (auto* a : {&rho_p_, &mu_p_, &eps_p_, &slip_, &sauter_p_, &phi_p_, &k_p_}) a->assign(n, 0.0);
+  std::fill(mu_p_.begin(), mu_p_.end(), mu_g);
+  for (int k = 0; k < 2; ++k) {
+    u_p_[k].assign(n, 0.0);
+    f_drag_[k].assign(n, 0.0);
+  }
+  if (settings.source == SourceModel::two_fluid) {
+    const size_t nc = grid.n_cells();
+    for (auto* a : {&cell_d_, &cell_rho_, &cell_eps_, &cell_slip_, &cell_phi_, &cell_beta_, &cell_vx_, &cell_vy_,
+                    &cell_vol_})
+      a->assign(nc, 0.0);
+    cell_mu_.assign(nc, mu_g);
+    cell_index_.assign(nc, 0);
+  }
+}
+
+void ParticleCoupling::compute_stencils(const Particles& particles) {
+  const int nx = static_cast<int>(grid_.nx()), ny = static_cast<int>(grid_.ny());
+  const double dx = 1.0 / grid_.dx(), dy = 1.0 / grid_.dy(), x0 = grid_.x0(), y0 = grid_.y0();
+  // fx(i, j) = (nx + 1) + i + j (nx + 1), fy(i, j) = 1 + i + j (nx + 2), c(i, j) = (nx + 3) + i + j (nx + 2).
+  const int rx = nx + 1, rc = nx + 2;
+  uint32_t *ix = sx_.index.data(), *iy = sy_.index.data(), *ic = sc_.index.data();
+  double *wx = sx_.weight.data(), *wy = sy_.weight.data(), *wc = sc_.weight.data();
+  uint32_t* cell = cell_p_.data();
+  const double *px = particles.r[0].data(), *py = particles.r[1].data();
+  const size_t n = particles.size();
+  for (size_t a = 0; a < n; ++a) {
+    const double x = px[a], y = py[a];
+    const Linear x_face = linear(x, x0, dx, 0.0, 1, nx - 1), x_centre = linear(x, x0, dx, 0.5, 0, nx - 1);
+    const Linear y_face = linear(y, y0, dy, 0.0, 1, ny), y_centre = linear(y, y0, dy, 0.5, 0, ny - 1);
+    fill(ix + 4 * a, wx + 4 * a, x_face, y_centre, rx, rx);
+    fill(iy + 4 * a, wy + 4 * a, x_centre, y_face, 1, rc);
+    fill(ic + 4 * a, wc + 4 * a, x_centre, y_centre, rc + 1, rc);
+    // The cell of the centre, for the per-cell Sauter diameter.
+    const int i = std::clamp(floor_int(std::clamp((x - x0) * dx, -1.0, nx + 1.0)), 0, nx - 1);
+    const int j = std::clamp(floor_int(std::clamp((y - y0) * dy, -1.0, ny + 1.0)), 0, ny - 1);
+    cell[a] = static_cast<uint32_t>(rc + 1 + i + j * rc);
+  }
+}
+
+void ParticleCoupling::drag_and_sources(const Particles& particles, const VoidFraction& void_fraction,
+                                        gas::GasFields& fields) {
+  const size_t n = particles.size();
+  compute_stencils(particles);
+  const double* sauter = void_fraction.sauter_diameter().data();
+  const bool needs_sauter = (drag_.needs() & HSDPM_DRAG_NEEDS_D_SAUTER) != 0;
+  const double *u = fields.u.data(), *v = fields.v.data(), *eps = fields.eps.data(), *rho = fields.rho_g.data();
+  const double *vx = particles.v[0].data(), *vy = particles.v[1].data();
+  for (size_t a = 0; a < n; ++a) {
+    const double ux = gather(sx_, a, u), uy = gather(sy_, a, v);
+    const double e = gather(sc_, a, eps);
+    eps_p_[a] = e;
+    rho_p_[a] = gather(sc_, a, rho);
+    phi_p_[a] = 1.0 - e;
+    // sqrt of the sum, not std::hypot (a libm call several times dearer): slip speeds are far
+    // from overflow and underflow, and the two differ by an ulp at most.
+    const double sx = ux - vx[a], sy = uy - vy[a];
+    slip_[a] = std::sqrt(sx * sx + sy * sy);
+  }
+  if (needs_sauter)
+    for (size_t a = 0; a < n; ++a) {
+      const double ds = sauter[cell_p_[a]];
+      sauter_p_[a] = ds > 0.0 ? ds : particles.d[a];
+    }
+  hsdpm_drag_batch in{HSDPM_HEADER_INIT(hsdpm_drag_batch, HSDPM_TYPE_DRAG_BATCH),
+                      n, particles.d.data(), rho_p_.data(), mu_p_.data(), eps_p_.data(), slip_.data(),
+                      needs_sauter ? sauter_p_.data() : nullptr, phi_p_.data()};
+  hsdpm_drag_result out{HSDPM_HEADER_INIT(hsdpm_drag_result, HSDPM_TYPE_DRAG_RESULT), nullptr, k_p_.data(), nullptr, 0};
+  drag_.evaluate(in, out);
+  ++stats_.drag_calls;
+  stats_.drag_clamped += out.n_clamped;
+
+  std::fill(fields.k_x.begin(), fields.k_x.end(), 0.0);
+  std::fill(fields.s_x.begin(), fields.s_x.end(), 0.0);
+  std::fill(fields.k_y.begin(), fields.k_y.end(), 0.0);
+  std::fill(fields.s_y.begin(), fields.s_y.end(), 0.0);
+  if (settings_.source == SourceModel::two_fluid) {
+    two_fluid_sources(particles, void_fraction, fields);
+    return;
+  }
+  const double inv_volume = 1.0 / grid_.cell_volume();
+  double *k_x = fields.k_x.data(), *s_x = fields.s_x.data(), *k_y = fields.k_y.data(), *s_y = fields.s_y.data();
+  for (size_t a = 0; a < n; ++a) {
+    const double k = k_p_[a] * inv_volume;
+    const double wvx = vx[a], wvy = vy[a];
+    for (int q = 0; q < 4; ++q) {
+      const double wx = sx_.weight[4 * a + q] * k;
+      const uint32_t fx = sx_.index[4 * a + q];
+      k_x[fx] += wx;
+      s_x[fx] += wx * wvx;
+      const double wy = sy_.weight[4 * a + q] * k;
+      const uint32_t fy = sy_.index[4 * a + q];
+      k_y[fy] += wy;
+      s_y[fy] += wy * wvy;
+    }
+  }
+}
+
+void ParticleCoupling::two_fluid_sources(const Particles& particles, const VoidFraction& void_fraction,
+                                         gas::GasFields& fields) {
+  // Volume-weighted particle velocity per cell (each particle in the cell of its centre).
+  const int nx = static_cast<int>(grid_.nx()), ny = static_cast<int>(grid_.ny());
+  const double dx = grid_.dx(), dy = grid_.dy(), x0 = grid_.x0(), y0 = grid_.y0();
+  std::fill(cell_vol_.begin(), cell_vol_.end(), 0.0);
+  std::fill(cell_vx_.begin(), cell_vx_.end(), 0.0);
+  std::fill(cell_vy_.begin(), cell_vy_.end(), 0.0);
+  std::fill(cell_beta_.begin(), cell_beta_.end(), 0.0);
+  for (size_t a = 0; a < particles.size(); ++a) {
+    const int i = std::clamp(static_cast<int>(std::floor((particles.r[0][a] - x0) / dx)), 0, nx - 1);
+    const int j = std::clamp(static_cast<int>(std::floor((particles.r[1][a] - y0) / dy)), 0, ny - 1);
+    const size_t c = grid_.c(i, j);
+    const double d = particles.d[a];
+    const double v = kPi * d * d * d / 6.0;
+    cell_vol_[c] += v;
+    cell_vx_[c] += v * particles.v[0][a];
+    cell_vy_[c] += v * particles.v[1][a];
+  }
+  // One batch over the cells holding particles: beta at the cell's eps, Sauter diameter and slip.
+  const std::vector<double>& sauter = void_fraction.sauter_diameter();
+  size_t m = 0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const size_t c = grid_.c(i, j);
+      if (cell_vol_[c] <= 0.0 || sauter[c] <= 0.0) continue;
+      cell_vx_[c] /= cell_vol_[c];
+      cell_vy_[c] /= cell_vol_[c];
+      const double ux = 0.5 * (fields.u[grid_.fx(i, j)] + fields.u[grid_.fx(i + 1, j)]);
+      const double uy = 0.5 * (fields.v[grid_.fy(i, j)] + fields.v[grid_.fy(i, j + 1)]);
+      cell_index_[m] = static_cast<uint32_t>(c);
+      cell_d_[m] = sauter[c];
+      cell_rho_[m] = fields.rho_g[c];
+      cell_eps_[m] = fields.eps[c];
+      cell_phi_[m] = 1.0 - fields.eps[c];
+      cell_slip_[m] = std::hypot(ux - cell_vx_[c], uy - cell_vy_[c]);
+      ++m;
+    }
+  hsdpm_drag_batch in{HSDPM_HEADER_INIT(hsdpm_drag_batch, HSDPM_TYPE_DRAG_BATCH),
+                      m, cell_d_.data(), cell_rho_.data(), cell_mu_.data(), cell_eps_.data(), cell_slip_.data(),
+                      cell_d_.data(), cell_phi_.data()};
+  hsdpm_drag_result out{HSDPM_HEADER_INIT(hsdpm_drag_result, HSDPM_TYPE_DRAG_RESULT), nullptr, nullptr,
+                        cell_slip_.data(), 0};  // beta overwrites the slip, which is no longer needed
+  drag_.evaluate(in, out);
+  ++stats_.drag_calls;
+  stats_.drag_clamped += out.n_clamped;
+  for (size_t q = 0; q < m; ++q) cell_beta_[cell_index_[q]] = cell_slip_[q];
+  // Faces: the mean of the two cells (ghost cells hold no particles: beta 0).
+  for (int j = 0; j < ny; ++j)
+    for (int i = 1; i < nx; ++i) {
+      const size_t l = grid_.c(i - 1, j), r = grid_.c(i, j), f = grid_.fx(i, j);
+      fields.k_x[f] = 0.5 * (cell_beta_[l] + cell_beta_[r]);
+      fields.s_x[f] = 0.5 * (cell_beta_[l] * cell_vx_[l] + cell_beta_[r] * cell_vx_[r]);
+    }
+  for (int j = 1; j <= ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const size_t b = grid_.c(i, j - 1), t = grid_.c(i, j), f = grid_.fy(i, j);
+      const double beta_t = j < ny ? cell_beta_[t] : 0.0, vy_t = j < ny ? cell_vy_[t] : 0.0;
+      fields.k_y[f] = 0.5 * (cell_beta_[b] + beta_t);
+      fields.s_y[f] = 0.5 * (cell_beta_[b] * cell_vy_[b] + beta_t * vy_t);
+    }
+}
+
+void ParticleCoupling::kick(Particles& particles, const gas::GasFields& fields, const std::array<double, 2>& gravity,
+                            double dt) {
+  const int nx = static_cast<int>(grid_.nx()), ny = static_cast<int>(grid_.ny());
+  const double inv_dx = 1.0 / grid_.dx(), inv_dy = 1.0 / grid_.dy();
+  const double* p = fields.p.data();
+  // The face pressure gradients once per step (O(cells)), then gathered through the same weights
+  // as u: x-face (i, j) lies between cells c(i-1, j) and c(i, j), y-face (i, j) between c(i, j-1)
+  // and c(i, j). Faces no stencil reaches keep 0.
+  for (int j = 0; j < ny; ++j)
+    for (int i = 1; i < nx; ++i) grad_x_[grid_.fx(i, j)] = (p[grid_.c(i, j)] - p[grid_.c(i - 1, j)]) * inv_dx;
+  for (int j = 1; j <= ny; ++j)
+    for (int i = 0; i < nx; ++i) grad_y_[grid_.fy(i, j)] = (p[grid_.c(i, j)] - p[grid_.c(i, j - 1)]) * inv_dy;
+  const bool implicit = settings_.integration == Integration::semi_implicit;
+  double impulse[2] = {0.0, 0.0};
+  const size_t n = particles.size();
+  const double *gu = fields.u.data(), *gv = fields.v.data();
+  for (size_t a = 0; a < n; ++a) {
+    const double u[2] = {gather(sx_, a, gu), gather(sy_, a, gv)};
+    const double grad[2] = {gather(sx_, a, grad_x_.data()), gather(sy_, a, grad_y_.data())};
+    const double inv_m = particles.inv_mass[a];
+    const double d = particles.d[a];
+    const double volume = kPi * d * d * d / 6.0;
+    const double k = k_p_[a];
+    for (int dim = 0; dim < 2; ++dim) {
+      double& v = particles.v[dim][a];
+      const double other = gravity[dim] - volume * grad[dim] * inv_m;
+      const double v_new = implicit ? (v + dt * (other + k * u[dim] * inv_m)) / (1.0 + dt * k * inv_m)
+                                    : v + dt * (k * (u[dim] - v) * inv_m + other);
+      // The drag force the update applied: K (u - v_start) explicitly, K (u - v_end) implicitly.
+      const double force = k * (u[dim] - (implicit ? v_new : v));
+      f_drag_[dim][a] = force;
+      impulse[dim] += force * dt;
+      u_p_[dim][a] = u[dim];
+      v = v_new;
+    }
+  }
+  stats_.drag_impulse[0] += impulse[0];
+  stats_.drag_impulse[1] += impulse[1];
+}
+
+}  // namespace hsdpm::coupling

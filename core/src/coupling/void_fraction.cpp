@@ -1,0 +1,238 @@
+// void_fraction.cpp - exact disc-cell overlap areas and the cell void fraction (see void_fraction.hpp).
+#include "hsdpm/coupling/void_fraction.hpp"
+
+#include <algorithm>
+#include <array>
+#include <utility>
+#include <cmath>
+#include <limits>
+
+#include "hsdpm/error.hpp"
+
+namespace hsdpm::coupling {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Antiderivative of the half chord h(t) = sqrt(r^2 - t^2) for |t| <= r. h as sqrt((r - t)(r + t))
+// and asin(t / r) as atan2(t, h) stay accurate near t = +-r, where a thin sliver of a disc in a
+// neighbouring cell would otherwise lose half its digits (asin is ill-conditioned at 1).
+double half_chord_integral(double t, double r) {
+  t = std::clamp(t, -r, r);
+  const double h = std::sqrt((r - t) * (r + t));
+  return 0.5 * (t * h + r * r * std::atan2(t, h));
+}
+
+// floor(s) for |s| < 2^31 without the libm call std::floor is on baseline x86-64 (no SSE4.1
+// roundsd): truncation, one down for negative non-integers. Exact.
+inline int floor_int(double s) {
+  const int k = static_cast<int>(s);
+  return k - (s < static_cast<double>(k) ? 1 : 0);
+}
+
+// The area of the disc of radius r (centre at the origin) beyond the line x = t, {x > t}: the cap
+// r^2 theta - s h at distance s = |t| (theta = atan2(h, s), the half angle), which stays accurate
+// for a thin cap, or its complement. One atan2, no asin/acos (ill-conditioned near +-1).
+inline double beyond(double t, double r, double disc) {
+  if (t >= r) return 0.0;
+  if (t <= -r) return disc;
+  const double s = std::abs(t), h = std::sqrt((r - s) * (r + s));
+  const double cap = r * r * std::atan2(h, s) - s * h;
+  return t >= 0.0 ? cap : disc - cap;
+}
+
+// The area of the disc (radius r, centre at the origin) in the quadrant {x > a, y > b}; a, b may
+// be infinite. With the corner inside the disc the boundary is two segments and one arc, and
+// 1/2 (closed integral of x dy - y dx) gives 1/2 (r^2 dphi - b x_b - a y_a + 2 a b) with x_b, y_a
+// where the lines meet the circle and dphi < pi the arc's angle, one atan2 of the two end points.
+// With the corner outside, at most one line cuts the part of the disc that matters (or two that
+// do not meet inside it), so the area is a cap or the disc less two caps.
+double quadrant(double a, double b, double r, double disc) {
+  if (a >= r || b >= r) return 0.0;
+  if (a <= -r) return beyond(b, r, disc);
+  if (b <= -r) return beyond(a, r, disc);
+  if (a * a + b * b < r * r) {
+    const double xb = std::sqrt((r - b) * (r + b)), ya = std::sqrt((r - a) * (r + a));
+    const double dphi = std::atan2(xb * ya - a * b, a * xb + b * ya);
+    return 0.5 * (r * r * dphi - b * xb - a * ya) + a * b;
+  }
+  if (a >= 0.0 && b >= 0.0) return 0.0;
+  if (a < 0.0 && b < 0.0) return disc - beyond(-a, r, disc) - beyond(-b, r, disc);
+  return a < 0.0 ? beyond(b, r, disc) : beyond(a, r, disc);
+}
+
+}  // namespace
+
+double hoomans_factor() { return 2.0 / std::sqrt(kPi * std::sqrt(3.0)); }
+
+double hoomans_3d(double eps_2d) {
+  const double solids = std::max(1.0 - eps_2d, 0.0);
+  return 1.0 - hoomans_factor() * solids * std::sqrt(solids);
+}
+
+double disc_rectangle_overlap(double cx, double cy, double r, double x0, double x1, double y0, double y1) {
+  // In coordinates relative to the centre: the area between the bottom max(b0, -h(t)) and the top
+  // min(b1, h(t)) for t in [a0, a1]. Each of the two is either the constant or the circle between
+  // consecutive breakpoints (where h(t) = |b0| or |b1|), so each piece integrates in closed form.
+  const double a0 = std::max(x0 - cx, -r), a1 = std::min(x1 - cx, r);
+  if (!(a1 > a0)) return 0.0;
+  const double b0 = std::clamp(y0 - cy, -r, r), b1 = std::clamp(y1 - cy, -r, r);
+  if (!(b1 > b0)) return 0.0;
+  std::array<double, 6> t{};
+  int n = 0;
+  t[n++] = a0;
+  for (const double b : {b0, b1}) {
+    if (std::abs(b) >= r) continue;
+    const double c = std::sqrt(r * r - b * b);
+    for (const double s : {-c, c})
+      if (s > a0 && s < a1) t[n++] = s;
+  }
+  t[n++] = a1;
+  for (int k = 1; k < n; ++k)  // insertion sort of at most 6 values
+    for (int m = k; m > 0 && t[m - 1] > t[m]; --m) std::swap(t[m - 1], t[m]);
+  // H at each breakpoint, computed when a piece first needs it (atan2 is most of the cost).
+  std::array<double, 6> hint{};
+  std::array<bool, 6> known{};
+  const auto antiderivative = [&](int k) {
+    if (!known[k]) {
+      hint[k] = half_chord_integral(t[k], r);
+      known[k] = true;
+    }
+    return hint[k];
+  };
+  double area = 0.0;
+  for (int k = 0; k + 1 < n; ++k) {
+    const double s = t[k], e = t[k + 1];
+    if (!(e > s)) continue;
+    const double m = 0.5 * (s + e);
+    const double h = std::sqrt((r - m) * (r + m));
+    // Between breakpoints each of top and bottom is one of the two throughout; "<=" decides the
+    // case b = +-r, where the circle touches the clamped bound at the midpoint.
+    const bool top_circle = h <= b1, bottom_circle = -h >= b0;
+    if (std::min(b1, h) <= std::max(b0, -h)) continue;  // the chord misses the rectangle here
+    const double circle = top_circle || bottom_circle ? antiderivative(k + 1) - antiderivative(k) : 0.0;
+    const double top = top_circle ? circle : b1 * (e - s);
+    const double bottom = bottom_circle ? -circle : b0 * (e - s);
+    area += top - bottom;
+  }
+  return area;
+}
+
+VoidFractionModel void_fraction_model(const std::string& name) {
+  if (name == "hoomans") return VoidFractionModel::hoomans;
+  if (name == "volume") return VoidFractionModel::volume;
+  throw InputError("coupling.void_fraction: must be \"hoomans\" or \"volume\", got \"" + name + "\"");
+}
+
+VoidFraction::VoidFraction(const gas::GasGrid& grid, VoidFractionModel model, double min_void_fraction)
+    : grid_(grid), model_(model), min_eps_(min_void_fraction),
+      area_(grid.n_cells(), 0.0), phi_(grid.n_cells(), 0.0), sauter_(grid.n_cells(), 0.0),
+      d2_(grid.n_cells(), 0.0), corner_(16, 0.0) {
+  if (!(min_void_fraction > 0.0 && min_void_fraction < 1.0))
+    throw InputError("coupling.min_void_fraction: must be in (0, 1), got " + std::to_string(min_void_fraction));
+}
+
+void VoidFraction::compute(const Particles& particles, std::vector<double>& eps) {
+  const int nx = static_cast<int>(grid_.nx()), ny = static_cast<int>(grid_.ny());
+  const double dx = grid_.dx(), dy = grid_.dy(), x0 = grid_.x0(), y0 = grid_.y0();
+  std::fill(area_.begin(), area_.end(), 0.0);
+  std::fill(phi_.begin(), phi_.end(), 0.0);
+  std::fill(sauter_.begin(), sauter_.end(), 0.0);  // holds sum f d^3 until the end
+  std::fill(d2_.begin(), d2_.end(), 0.0);
+  const double inv_cell_volume = 1.0 / grid_.cell_volume();
+  const double inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;
+  const size_t n = particles.size();
+  const double* px = particles.r[0].data();
+  const double* py = particles.r[1].data();
+  const double* pr = particles.radius.data();
+  const double* pd = particles.d.data();
+  double* area = area_.data();
+  double* phi = phi_.data();
+  double* d3 = sauter_.data();
+  double* d2 = d2_.data();
+  for (size_t a = 0; a < n; ++a) {
+    const double cx = px[a], cy = py[a], r = pr[a], d = pd[a];
+    const double disc = kPi * r * r;
+    const double volume_share = d * inv_cell_volume * (2.0 / 3.0);  // Phi per m^2 of disc: (pi d^3 / 6) / (pi r^2)
+    // Clamped before the conversion so that a disc far outside stays in range.
+    const auto cell = [](double s, int last) { return std::clamp(floor_int(std::clamp(s, -1.0, last + 1.0)), 0, last); };
+    const int i_lo = cell((cx - r - x0) * inv_dx, nx - 1), i_hi = cell((cx + r - x0) * inv_dx, nx - 1);
+    const int j_lo = cell((cy - r - y0) * inv_dy, ny - 1), j_hi = cell((cy + r - y0) * inv_dy, ny - 1);
+    if (i_lo == i_hi && j_lo == j_hi) {  // inside one cell (usual for d << dx): no trigonometry
+      const size_t c = grid_.c(i_lo, j_lo);
+      area[c] += disc;
+      phi[c] += disc * volume_share;
+      d3[c] += d * d * d;
+      d2[c] += d * d;
+      continue;
+    }
+    const double inv_disc = 1.0 / disc;
+    const auto add = [&](size_t c, double part) {
+      const double f = part * inv_disc;
+      area[c] += part;
+      phi[c] += part * volume_share;
+      d3[c] += f * d * d * d;
+      d2[c] += f * d * d;
+    };
+    // Across one grid line (the usual straddle of a small disc): one cap, its complement the rest.
+    if (j_lo == j_hi && i_hi == i_lo + 1) {
+      const double right = beyond(grid_.x_face(i_hi) - cx, r, disc);
+      add(grid_.c(i_lo, j_lo), disc - right);
+      add(grid_.c(i_hi, j_lo), right);
+      continue;
+    }
+    if (i_lo == i_hi && j_hi == j_lo + 1) {
+      const double top = beyond(grid_.y_face(j_hi) - cy, r, disc);
+      add(grid_.c(i_lo, j_lo), disc - top);
+      add(grid_.c(i_lo, j_hi), top);
+      continue;
+    }
+    // Cell areas by inclusion-exclusion from F(X, Y) = area of the disc left of X and below Y at
+    // the grid lines it crosses (the outer lines at -inf / +inf), so each crossing costs one
+    // evaluation and the areas add up to the disc's exactly but for round-off. By symmetry through
+    // the centre F(X, Y) = quadrant(cx - X, cy - Y): at most one atan2 per inner crossing.
+    const int ni = i_hi - i_lo + 1, nj = j_hi - j_lo + 1;
+    // Grows only for a disc wider than any before (d > 2 dx is rare): no allocation per step.
+    if (corner_.size() < static_cast<size_t>((ni + 1) * (nj + 1))) corner_.resize(static_cast<size_t>((ni + 1) * (nj + 1)));
+    double* corner = corner_.data();
+    for (int l = 0; l <= nj; ++l)
+      for (int k = 0; k <= ni; ++k) {
+        double& f = corner[l * (ni + 1) + k];
+        if (k == 0 || l == 0) {
+          f = 0.0;
+          continue;
+        }
+        const double ax = k == ni ? -kInf : cx - grid_.x_face(i_lo + k);
+        const double by = l == nj ? -kInf : cy - grid_.y_face(j_lo + l);
+        f = (k == ni && l == nj) ? disc : quadrant(ax, by, r, disc);
+      }
+    for (int l = 0; l < nj; ++l)
+      for (int k = 0; k < ni; ++k) {
+        const auto at = [&](int kk, int ll) { return corner[ll * (ni + 1) + kk]; };
+        add(grid_.c(i_lo + k, j_lo + l), at(k + 1, l + 1) - at(k, l + 1) - at(k + 1, l) + at(k, l));
+      }
+  }
+  const double inv_cell_area = 1.0 / (dx * dy);
+  clipped_ = 0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const size_t c = grid_.c(i, j);
+      double e = model_ == VoidFractionModel::hoomans ? hoomans_3d(1.0 - area_[c] * inv_cell_area) : 1.0 - phi_[c];
+      e = std::min(e, 1.0);  // a sliver's round-off must not push eps above 1
+      if (e < min_eps_) {
+        e = min_eps_;
+        ++clipped_;
+      }
+      eps[c] = e;
+      sauter_[c] = d2_[c] > 0.0 ? sauter_[c] / d2_[c] : 0.0;
+    }
+  for (int j = -1; j <= ny; ++j)
+    for (int i = -1; i <= nx; ++i) {
+      if (i >= 0 && i < nx && j >= 0 && j < ny) continue;
+      eps[grid_.c(i, j)] = eps[grid_.c(std::clamp(i, 0, nx - 1), std::clamp(j, 0, ny - 1))];
+    }
+}
+
+}  // namespace hsdpm::coupling

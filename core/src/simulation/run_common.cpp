@@ -1,0 +1,99 @@
+// run_common.cpp - shared pieces of the runs (see run_common.hpp).
+#include "run_common.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "hsdpm/io/atomic_file.hpp"
+
+namespace hsdpm::simulation::detail {
+
+namespace {
+
+// The energy.csv columns (contract: ARCHITECTURE.md "a run directory").
+const std::vector<std::string> kEnergyColumns = {
+    "time", "kinetic_translational", "kinetic_rotational", "granular_temperature",
+    "collisions_particle_particle", "collisions_particle_wall"};
+
+}  // namespace
+
+std::string number_text(double x) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.6g", x);
+  return buffer;
+}
+
+bool writes_csv(const nlohmann::json& resolved) {
+  for (const auto& f : resolved["output"]["formats"])
+    if (f == "csv") return true;
+  return false;
+}
+
+void write_summary(const std::filesystem::path& out_dir, const nlohmann::json& summary) {
+  io::write_file_atomically(out_dir / "summary.json", summary.dump(2) + "\n");
+}
+
+EnergyOutput::EnergyOutput(const std::filesystem::path& file, double interval, double dt)
+    : csv_(file, kEnergyColumns), interval_(interval), tolerance_(1e-6 * dt) {}
+
+void EnergyOutput::at_step_end(double t, const Particles& p, const EngineCounters& c) {
+  if (t + tolerance_ < next_index_ * interval_) return;
+  write(t, p, c);
+  next_index_ = static_cast<uint64_t>(std::floor((t + tolerance_) / interval_)) + 1;
+}
+
+void EnergyOutput::at_end(double t, const Particles& p, const EngineCounters& c) {
+  if (csv_.rows() == 0 || t != last_time_) write(t, p, c);
+}
+
+void EnergyOutput::write(double t, const Particles& p, const EngineCounters& c) {
+  csv_.write_row({t, p.kinetic_energy_translational(), p.kinetic_energy_rotational(), p.granular_temperature(),
+                  c.collisions_particle_particle, c.collisions_particle_wall});
+  last_time_ = t;
+}
+
+std::vector<double> probe_values(const gas::GasGrid& grid, const gas::GasFields& fields,
+                                 const std::vector<gas::Probe>& probes, double outlet_pressure) {
+  std::vector<double> values;
+  values.reserve(probes.size());
+  for (const auto& p : probes) values.push_back(gas::sample(grid, fields, p, outlet_pressure));
+  return values;
+}
+
+
+nlohmann::json engine_summary(const CollisionEngine& engine, double engine_seconds) {
+  const EngineCounters& c = engine.counters();
+  const uint64_t collisions = c.collisions_particle_particle + c.collisions_particle_wall;
+  const auto per_engine_second = [&](double n) { return engine_seconds > 0 ? n / engine_seconds : 0.0; };
+  return {
+      {"engine_seconds", engine_seconds},
+      {"collisions", collisions},
+      {"collisions_per_second", per_engine_second(static_cast<double>(collisions))},
+      {"collisions_particle_particle", c.collisions_particle_particle},
+      {"collisions_particle_wall", c.collisions_particle_wall},
+      {"events_per_second", per_engine_second(static_cast<double>(c.events_scheduled))},
+      {"tc_elastic", c.tc_elastic},
+      {"tc_fraction", collisions > 0 ? static_cast<double>(c.tc_elastic) / static_cast<double>(collisions) : 0.0},
+      {"max_collisions_per_particle_step", c.max_collisions_per_particle_step},
+      {"neighbor_rebuilds", c.neighbor_rebuilds},
+      {"energy_dissipated", c.energy_dissipated},
+  };
+}
+
+
+nlohmann::json gas_summary(const GasStepStats& stats, const gas::GasGrid& grid) {
+  const nlohmann::json residual =
+      std::isfinite(stats.max_mass_residual) ? nlohmann::json(stats.max_mass_residual) : nlohmann::json(nullptr);
+  return {
+      {"gas_seconds", stats.seconds},
+      {"gas_outer_iterations", stats.outer_iterations},
+      {"gas_linear_iterations", stats.linear_iterations},
+      {"max_mass_residual", residual},
+      {"gas_sub_steps", stats.sub_steps},
+      {"gas_retries", stats.retries},
+      {"gas_cells", nlohmann::json::array({grid.nx(), grid.ny()})},
+      {"depth", grid.depth()},
+  };
+}
+
+}  // namespace hsdpm::simulation::detail

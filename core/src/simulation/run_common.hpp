@@ -1,0 +1,89 @@
+// run_common.hpp - the pieces every kind of run shares (granular, gas-only, coupled): the closures
+// of a case, energy.csv, summary.json, the wall clock and number formatting of messages.
+// Private to core/src/simulation.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hsdpm/collisions/engine.hpp"
+#include "hsdpm/config/case.hpp"
+#include "hsdpm/gas/fields.hpp"
+#include "hsdpm/gas/grid.hpp"
+#include "hsdpm/gas/probes.hpp"
+#include "hsdpm/io/csv_writer.hpp"
+#include "hsdpm/particles/particles.hpp"
+#include "hsdpm/plugin/registry.hpp"
+#include "hsdpm/simulation/gas_run.hpp"
+
+namespace hsdpm::simulation::detail {
+
+using Clock = std::chrono::steady_clock;
+
+inline double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// "%.6g" for messages.
+std::string number_text(double x);
+
+// Whether output.formats has "csv".
+bool writes_csv(const nlohmann::json& resolved);
+
+// summary.json, written atomically.
+void write_summary(const std::filesystem::path& out_dir, const nlohmann::json& summary);
+
+// A closure of the case, created from its resolved slot {plugin, params} at a dotted path such as
+// "collisions.particle_particle". load_case has resolved and validated the slot already, against
+// the same registry; resolving it again gives the same model.
+template <class Model>
+Model make_closure(const config::LoadedCase& loaded, plugin::Registry& registry, hsdpm_kind kind,
+                   const std::string& path) {
+  std::string pointer = "/" + path;
+  for (char& c : pointer) c = c == '.' ? '/' : c;
+  const nlohmann::json& slot = loaded.resolved.at(nlohmann::json::json_pointer(pointer));
+  const plugin::ModelEntry entry =
+      registry.resolve(kind, slot.at("plugin").get<std::string>(), loaded.base_dir, path + ".plugin");
+  return Model(entry, slot.value("params", nlohmann::json::object()));
+}
+
+// energy.csv (contract: ARCHITECTURE.md "a run directory"): a row at every multiple of the interval
+// (t = 0 first) and one at the time the run stopped, if that is not a multiple.
+class EnergyOutput {
+ public:
+  EnergyOutput(const std::filesystem::path& file, double interval, double dt);
+
+  // Writes a row if t reached the next multiple of the interval.
+  void at_step_end(double t, const Particles& p, const EngineCounters& c);
+  // The final row when the run ends between two multiples of the interval.
+  void at_end(double t, const Particles& p, const EngineCounters& c);
+  double last_time() const { return last_time_; }
+
+ private:
+  void write(double t, const Particles& p, const EngineCounters& c);
+  io::CsvWriter csv_;
+  double interval_;
+  double tolerance_;  // [s]; output times are compared with step ends computed as k * dt
+  uint64_t next_index_ = 0;
+  double last_time_ = 0.0;
+};
+
+// The probes' values, one per probe (gas/probes.hpp).
+std::vector<double> probe_values(const gas::GasGrid& grid, const gas::GasFields& fields,
+                                 const std::vector<gas::Probe>& probes, double outlet_pressure);
+
+// The collision part of summary.json: engine_seconds, collisions, collisions_per_second (per
+// second inside the engine), the per-kind counts, events_per_second, tc_elastic, tc_fraction,
+// max_collisions_per_particle_step, neighbor_rebuilds, energy_dissipated.
+nlohmann::json engine_summary(const CollisionEngine& engine, double engine_seconds);
+
+// The gas part of summary.json: gas_seconds, gas_outer_iterations, gas_linear_iterations,
+// max_mass_residual (null when not finite), gas_sub_steps, gas_retries, gas_cells, depth.
+nlohmann::json gas_summary(const GasStepStats& stats, const gas::GasGrid& grid);
+
+}  // namespace hsdpm::simulation::detail
