@@ -46,16 +46,7 @@ std::unique_ptr<hsdpm::test::GasCase> bubbling_bed(unsigned nx, unsigned ny) {
       gc->eps[gc->c(i, j)] = e;
     }
   gc->eps_old = gc->eps;
-  for (int j = -1; j <= gc->ny(); ++j)
-    for (int i = 0; i <= gc->nx(); ++i) {
-      const int a = std::max(i - 1, 0), b = std::min(i, gc->nx() - 1);
-      gc->k_x[gc->fx(i, j)] = ergun_k(0.5 * (gc->eps[gc->c(a, j)] + gc->eps[gc->c(b, j)]));
-    }
-  for (int j = 0; j <= gc->ny(); ++j)
-    for (int i = -1; i <= gc->nx(); ++i) {
-      const int a = std::max(j - 1, 0), b = std::min(j, gc->ny() - 1);
-      gc->k_y[gc->fy(i, j)] = ergun_k(0.5 * (gc->eps[gc->c(i, a)] + gc->eps[gc->c(i, b)]));
-    }
+  gc->set_face_drag_from_eps(ergun_k);
   gc->set_inlet(0.5);
   for (int i = 0; i < gc->nx(); ++i)
     if (std::fabs(gc->x_centre(i) - 0.5 * width) < 0.05 * width) gc->inlet_v[i] = 2.5;

@@ -56,16 +56,7 @@ std::unique_ptr<GasCase> make_case() {
     for (int i = -1; i <= gc->nx(); ++i)
       gc->eps[gc->c(i, j)] = bed_eps(gc->x_centre(i), gc->y_centre(j));
   gc->eps_old = gc->eps;
-  for (int j = -1; j <= gc->ny(); ++j)
-    for (int i = 0; i <= gc->nx(); ++i) {
-      const int a = std::max(i - 1, 0), b = std::min(i, gc->nx() - 1);
-      gc->k_x[gc->fx(i, j)] = ergun_k(0.5 * (gc->eps[gc->c(a, j)] + gc->eps[gc->c(b, j)]));
-    }
-  for (int j = 0; j <= gc->ny(); ++j)
-    for (int i = -1; i <= gc->nx(); ++i) {
-      const int a = std::max(j - 1, 0), b = std::min(j, gc->ny() - 1);
-      gc->k_y[gc->fy(i, j)] = ergun_k(0.5 * (gc->eps[gc->c(i, a)] + gc->eps[gc->c(i, b)]));
-    }
+  gc->set_face_drag_from_eps(ergun_k);
   // The gas starts at rest at the outlet pressure; the jet and the background flow switch on at
   // t = 0 and build the bed's pressure drop during the run.
   for (int i = 0; i < gc->nx(); ++i) gc->inlet_v[i] = (i == 5 || i == 6) ? kJet : kBackground;
