@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The README's quick start, from a fresh clone on Debian/Ubuntu:
-#   scripts/quickstart.sh run    install what is missing, build (release), run the main example case
+#   scripts/quickstart.sh run    install what is missing, build (release), run the paper's slugging
+#                                bed for a short time (configs/paper/slugging_uniform.json)
 #   scripts/quickstart.sh test   install what is missing, build, run every test (release, then the
 #                                ASan+UBSan build; HSDPM_SKIP_ASAN=1 skips the sanitizer pass)
 set -euo pipefail
@@ -14,8 +15,10 @@ cmake --build --preset release -j "$jobs"
 
 case "$mode" in
   run)
-    case_file=configs/examples/pour_2400.json
-    build/release/bin/hsdpm run "$case_file" --out runs/quickstart --overwrite
+    # The paper's slugging bed, short: 0.5 s of settling, then 0.5 s of the run proper.
+    build/release/bin/hsdpm run configs/paper/slugging_uniform.json --end-time 0.5 \
+      --out runs/quickstart --overwrite
+    echo "quickstart: the pressure series 0.2 m above the bottom plate is column p_0.2m of runs/quickstart/probes.csv"
     ;;
   test)
     ctest --preset release -j "$jobs"

@@ -4,12 +4,15 @@
   hsdpm_plot.py probes RUN_DIR [--column NAME]... [--start T] [--out FILE.png]
   hsdpm_plot.py energy RUN_DIR [--out FILE.png]
   hsdpm_plot.py compare RUN_DIR RUN_DIR... --column NAME [--start T] [--out FILE.png]
+  hsdpm_plot.py particles FILE.csv [--width W --height H] [--out FILE.png]
 
 `probes` plots the probe series over time and prints, per column, the mean, the standard deviation,
 the range and the dominant frequency (the largest peak of the periodogram of the series after
 --start, mean removed) - the numbers by which the paper compares the slugging beds. `compare`
 overlays one probe of several runs (e.g. the four size-distribution widths). `energy` plots the
-kinetic energies, the granular temperature and the collision rates of energy.csv. Without --out the
+kinetic energies, the granular temperature and the collision rates of energy.csv. `particles` draws
+a particle file (x, y, d, ... as settled.csv or a placement file) to scale, coloured by diameter:
+the bed's bubbles are the holes in it. Without --out the
 figure is written as <RUN_DIR>/<command>.png. Needs numpy and matplotlib (Debian: python3-numpy,
 python3-matplotlib).
 """
@@ -143,6 +146,33 @@ def cmd_energy(args):
     save(fig, args, "energy")
 
 
+def cmd_particles(args):
+    cols = read_csv(args.file)
+    for key in ("x", "y", "d"):
+        if key not in cols:
+            sys.exit(f"hsdpm_plot: {args.file}: no column '{key}' (a particle file has x, y, d)")
+    from matplotlib.collections import EllipseCollection
+    x, y, d = cols["x"], cols["y"], cols["d"]
+    width = args.width or float(np.max(x + d / 2))
+    height = args.height or float(np.max(y + d / 2))
+    fig, ax = plt.subplots(figsize=(6 * width / max(width, height) + 1.5, 6 * height / max(width, height)))
+    discs = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=np.c_[x, y],
+                              offset_transform=ax.transData, array=d * 1e3, cmap="viridis")
+    ax.add_collection(discs)
+    if np.ptp(d) > 0:
+        fig.colorbar(discs, ax=ax, label="diameter [mm]")
+    ax.set_xlim(0, width)
+    ax.set_ylim(0, height)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"{os.path.basename(args.file)}: {len(d)} particles")
+    args.run_dir = os.path.dirname(os.path.abspath(args.file))
+    if not args.out:
+        args.out = os.path.splitext(args.file)[0] + ".png"
+    save(fig, args, "particles")
+
+
 def save(fig, args, what):
     out = args.out or os.path.join(args.run_dir, f"{what}.png")
     fig.tight_layout()
@@ -169,6 +199,12 @@ def main(argv=None):
     e.add_argument("run_dir")
     e.add_argument("--out")
     e.set_defaults(func=cmd_energy)
+    q = sub.add_parser("particles", help="a particle file drawn to scale")
+    q.add_argument("file")
+    q.add_argument("--width", type=float, help="domain width [m] (default: from the particles)")
+    q.add_argument("--height", type=float, help="domain height [m] (default: from the particles)")
+    q.add_argument("--out")
+    q.set_defaults(func=cmd_particles)
     args = parser.parse_args(argv)
     args.func(args)
 

@@ -41,6 +41,15 @@ with tempfile.TemporaryDirectory() as run:
     subprocess.run([sys.executable, TOOL, "compare", run, run, "--column", "p_0.2m", "--out",
                     os.path.join(run, "c.png")], check=True, capture_output=True)
 
+    with open(os.path.join(run, "settled.csv"), "w") as f:
+        f.write("x,y,d,vx,vy,omega\n0.01,0.01,0.004,0,0,0\n0.02,0.01,0.005,0,0,0\n")
+    subprocess.run([sys.executable, TOOL, "particles", os.path.join(run, "settled.csv"), "--width",
+                    "0.05", "--height", "0.05"], check=True, capture_output=True)
+    assert os.path.getsize(os.path.join(run, "settled.png")) > 0
+    no_d = subprocess.run([sys.executable, TOOL, "particles", os.path.join(run, "probes.csv")],
+                          capture_output=True, text=True)
+    assert no_d.returncode != 0 and "no column 'x'" in no_d.stderr, no_d.stderr
+
     bad = subprocess.run([sys.executable, TOOL, "probes", run, "--column", "p_0.3m"],
                          capture_output=True, text=True)
     assert bad.returncode != 0 and "no column 'p_0.3m'" in bad.stderr, bad.stderr

@@ -1,0 +1,8 @@
+# Long validations of the coupled model (labels: physics, validation), run through the hsdpm
+# command on the paper's slugging bed: the fluidized-bed pressure drop against the bed weight, the
+# minimum fluidization velocity from a velocity sweep, and the slugging / no-slugging regression of
+# Hoomans et al. (1996). Each runs the release build only (quickstart's ASan pass excludes them).
+hsdpm_add_gtest(coupled_validation SOURCES test_coupled_validation.cpp LABELS physics validation)
+target_include_directories(coupled_validation PRIVATE "${PROJECT_SOURCE_DIR}/tests/cli")
+get_property(hsdpm_all_plugins GLOBAL PROPERTY HSDPM_PLUGIN_TARGETS)
+add_dependencies(coupled_validation hsdpm ${hsdpm_all_plugins})
