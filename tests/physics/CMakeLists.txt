@@ -42,9 +42,16 @@ add_dependencies(physics_drag_laws ${hsdpm_all_plugins})
 
 # The two-way coupled model (issue 5): Newton's third law between gas and particles, the stiff-drag
 # kick, single-particle terminal velocity, fixed-bed pressure drop vs Ergun; through the registry.
+# The terminal-velocity runs (tens of thousands of steps of a 25 m column) take ~10 s in release and
+# longer than the test timeout under ASan, so they are labelled validation: the release pass runs them.
 foreach(coupling_test newton terminal_velocity fixed_bed)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/coupling_${coupling_test}_test.cpp")
-    hsdpm_add_gtest(physics_coupling_${coupling_test} SOURCES coupling_${coupling_test}_test.cpp LABELS physics)
+    set(coupling_labels physics)
+    if(coupling_test STREQUAL "terminal_velocity")
+      set(coupling_labels physics validation)
+    endif()
+    hsdpm_add_gtest(physics_coupling_${coupling_test} SOURCES coupling_${coupling_test}_test.cpp
+                    LABELS ${coupling_labels})
     add_dependencies(physics_coupling_${coupling_test} ${hsdpm_all_plugins})
   endif()
 endforeach()
