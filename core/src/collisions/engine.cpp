@@ -705,7 +705,7 @@ struct CollisionEngine::Impl {
     __builtin_prefetch(&p.t_last_collision[o], 1);
     __builtin_prefetch(&p.collisions[o], 1);
     __builtin_prefetch(&step_collisions[i], 1);
-    __builtin_prefetch(&nbr[nbr_start[i]]);
+    __builtin_prefetch(nbr.data() + nbr_start[i]);  // the list may be empty: no operator[]
 #else
     (void)i;
 #endif
