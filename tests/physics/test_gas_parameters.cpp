@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "gas_harness.hpp"
 #include "gas_solver/implicit_pressure/implicit_pressure.hpp"
@@ -39,8 +40,18 @@ struct BadCase {
   std::string message_start;
 };
 
+// Each set of overrides is refused at create with exactly its message.
+void expect_refused(const hsdpm_model* m, const std::vector<BadCase>& cases) {
+  for (const auto& bad : cases) {
+    GasSolverHandle solver(m, hsdpm::test::params_with(m, bad.overrides));
+    EXPECT_EQ(solver.status(), HSDPM_E_BAD_PARAMS) << bad.overrides.dump();
+    EXPECT_EQ(solver.get(), nullptr);
+    EXPECT_EQ(solver.message(), bad.message_start) << bad.overrides.dump();
+  }
+}
+
 TEST(GasParameters, BadParametersAreRefusedWithAMessage) {
-  const BadCase cases[] = {
+  const std::vector<BadCase> cases = {
       {{{"tolerance", -1e-8}}, "/tolerance: must be in (0, 0.01], got -1e-08"},
       {{{"tolerance", 0.0}}, "/tolerance: must be in (0, 0.01], got 0"},
       {{{"max_iterations", 0}}, "/max_iterations: must be an integer in [1, 10000], got 0"},
@@ -54,12 +65,7 @@ TEST(GasParameters, BadParametersAreRefusedWithAMessage) {
       {{{"convection", "quick"}},
        "/convection: must be one of \"upwind\", \"van_leer\", got \"quick\""},
   };
-  for (const auto& bad : cases) {
-    GasSolverHandle solver(model(), hsdpm::test::params_with(model(), bad.overrides));
-    EXPECT_EQ(solver.status(), HSDPM_E_BAD_PARAMS) << bad.overrides.dump();
-    EXPECT_EQ(solver.get(), nullptr);
-    EXPECT_EQ(solver.message(), bad.message_start) << bad.overrides.dump();
-  }
+  expect_refused(model(), cases);
 }
 
 TEST(GasParameters, BadCallsAreRefusedByTheHeaderChecks) {
@@ -130,7 +136,7 @@ TEST(GasParametersKinsol, DescriptorDeclaresKindThreadsAndDefaults) {
 }
 
 TEST(GasParametersKinsol, BadParametersAreRefusedWithAMessage) {
-  const BadCase cases[] = {
+  const std::vector<BadCase> cases = {
       {{{"tolerance", -1e-8}}, "/tolerance: must be in (0, 0.01], got -1e-08"},
       {{{"velocity_scale", 0.0}}, "/velocity_scale: must be in (0, 1000] m/s, got 0"},
       {{{"max_iterations", 0}}, "/max_iterations: must be an integer in [1, 10000], got 0"},
@@ -142,12 +148,7 @@ TEST(GasParametersKinsol, BadParametersAreRefusedWithAMessage) {
       {{{"preconditioner_reuse", 0}},
        "/preconditioner_reuse: must be an integer in [1, 1000], got 0"},
   };
-  for (const auto& bad : cases) {
-    GasSolverHandle solver(kinsol(), hsdpm::test::params_with(kinsol(), bad.overrides));
-    EXPECT_EQ(solver.status(), HSDPM_E_BAD_PARAMS) << bad.overrides.dump();
-    EXPECT_EQ(solver.get(), nullptr);
-    EXPECT_EQ(solver.message(), bad.message_start) << bad.overrides.dump();
-  }
+  expect_refused(kinsol(), cases);
 }
 
 // The violent step of the implicit_pressure test above: one Newton iteration cannot reach the
