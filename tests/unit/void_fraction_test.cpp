@@ -201,3 +201,35 @@ TEST(VoidFraction, SauterMeanDiameter) {
   vf.compute(p, eps);
   EXPECT_NEAR(vf.sauter_diameter()[grid.c(0, 0)], (8e-9 + 64e-9) / (4e-6 + 16e-6), 1e-16);
 }
+
+// The cheap atan2 of the cap and corner areas against the library's, over all four quadrants,
+// the octant and tan(pi/8) boundaries and magnitudes from 1e-300 to 1e300: within 1e-15 relative
+// (its polynomial interpolates to 3.5e-17; the rest is the round-off of about 10 operations).
+TEST(VoidFraction, CheapAtan2MatchesTheLibrary) {
+  using hsdpm::coupling::atan2_fast;
+  hsdpm::sdk::CounterRng rng(11, 0, 0);
+  double worst = 0.0;
+  const auto check = [&](double y, double x) {
+    const double ref = std::atan2(y, x), got = atan2_fast(y, x);
+    const double err = ref == 0.0 ? std::abs(got) : std::abs(got - ref) / std::abs(ref);
+    worst = std::max(worst, err);
+  };
+  for (int k = 0; k < 200000; ++k) {
+    const double angle = (2.0 * rng.uniform() - 1.0) * kPi;
+    const double scale = std::pow(10.0, 600.0 * rng.uniform() - 300.0);
+    check(scale * std::sin(angle), scale * std::cos(angle));
+  }
+  for (const double t : {0.0, 1e-300, 1e-8, 0.41421356237309503, 0.41421356237309506, 1.0, 2.414213562373095, 1e8}) {
+    for (const double sx : {1.0, -1.0})
+      for (const double sy : {1.0, -1.0}) {
+        check(sy * t, sx * 1.0);
+        check(sy * 1.0, sx * t);
+      }
+  }
+  EXPECT_LT(worst, 1e-15);
+  EXPECT_EQ(atan2_fast(0.0, 0.0), 0.0);
+  EXPECT_EQ(atan2_fast(0.0, 2.0), 0.0);
+  EXPECT_NEAR(atan2_fast(0.0, -2.0), kPi, 4e-16);
+  EXPECT_TRUE(std::isnan(atan2_fast(std::nan(""), 1.0)));
+  EXPECT_TRUE(std::isnan(atan2_fast(1.0, std::nan(""))));
+}

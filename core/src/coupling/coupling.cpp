@@ -12,28 +12,25 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Linear weights along one direction for nodes at origin + (k + shift) h carried for k = lo .. hi:
-// the two nodes around pos (clamped into [lo, hi], so outside the carried range the missing node's
-// weight lands on its neighbour) and the weight t of the upper one. hi < lo: no nodes (weights 0).
+// Linear weights along one direction for nodes at k = lo .. hi (lo <= hi), the position s given in
+// node units: the two nodes around s and the weight t of the upper one. Outside [lo, hi] all the
+// weight goes to the end node (constant extrapolation); with lo == hi both nodes are that node.
+// Branch-free (min/max and a truncation: s is clamped to lo >= 0 first, so truncation is the
+// floor), which keeps the per-particle loop free of mispredictions at the walls.
 struct Linear {
   int k0, k1;
   double w0, w1;
 };
 
-// floor(s) for |s| < 2^31 without the libm call std::floor is on baseline x86-64: exact.
-inline int floor_int(double s) {
-  const int k = static_cast<int>(s);
-  return k - (s < static_cast<double>(k) ? 1 : 0);
-}
-
-// inv_h = 1 / h.
-inline Linear linear(double pos, double origin, double inv_h, double shift, int lo, int hi) {
-  if (hi < lo) return {lo, lo, 0.0, 0.0};
-  // Clamped before the floor so that a position far outside (or not finite) stays in range.
-  const double s = std::clamp((pos - origin) * inv_h - shift, static_cast<double>(lo - 1), static_cast<double>(hi + 1));
-  const int k = floor_int(s);
+inline Linear linear(double s, int lo, int hi) {
+  s = s > lo ? s : lo;  // NaN goes to lo as well
+  s = s < hi ? s : hi;
+  int k = static_cast<int>(s);
+  k = k < hi - 1 ? k : hi - 1;
+  k = k > lo ? k : lo;
+  const int k1 = k + 1 < hi ? k + 1 : hi;
   const double t = s - static_cast<double>(k);
-  return {std::clamp(k, lo, hi), std::clamp(k + 1, lo, hi), 1.0 - t, t};
+  return {k, k1, 1.0 - t, t};
 }
 
 // Node (i, j) of a staggered array is at offset + i + j * stride (GasGrid::fx, fy, c). Raw
@@ -114,18 +111,22 @@ void ParticleCoupling::compute_stencils(const Particles& particles) {
   uint32_t* cell = cell_p_.data();
   const double *px = particles.r[0].data(), *py = particles.r[1].data();
   const size_t n = particles.size();
+  // With nx = 1 no x-face carries an unknown: u = 0 and no x coupling (weights 0, indices valid).
+  const int x_face_hi = std::max(nx - 1, 1);
   for (size_t a = 0; a < n; ++a) {
-    const double x = px[a], y = py[a];
-    const Linear x_face = linear(x, x0, dx, 0.0, 1, nx - 1), x_centre = linear(x, x0, dx, 0.5, 0, nx - 1);
-    const Linear y_face = linear(y, y0, dy, 0.0, 1, ny), y_centre = linear(y, y0, dy, 0.5, 0, ny - 1);
+    const double sx = (px[a] - x0) * dx, sy = (py[a] - y0) * dy;
+    const Linear x_face = linear(sx, 1, x_face_hi), x_centre = linear(sx - 0.5, 0, nx - 1);
+    const Linear y_face = linear(sy, 1, ny), y_centre = linear(sy - 0.5, 0, ny - 1);
     fill(ix + 4 * a, wx + 4 * a, x_face, y_centre, rx, rx);
     fill(iy + 4 * a, wy + 4 * a, x_centre, y_face, 1, rc);
     fill(ic + 4 * a, wc + 4 * a, x_centre, y_centre, rc + 1, rc);
     // The cell of the centre, for the per-cell Sauter diameter.
-    const int i = std::clamp(floor_int(std::clamp((x - x0) * dx, -1.0, nx + 1.0)), 0, nx - 1);
-    const int j = std::clamp(floor_int(std::clamp((y - y0) * dy, -1.0, ny + 1.0)), 0, ny - 1);
-    cell[a] = static_cast<uint32_t>(rc + 1 + i + j * rc);
+    double ci = sx > 0.0 ? sx : 0.0, cj = sy > 0.0 ? sy : 0.0;
+    ci = ci < nx - 1 ? ci : nx - 1;
+    cj = cj < ny - 1 ? cj : ny - 1;
+    cell[a] = static_cast<uint32_t>(rc + 1 + static_cast<int>(ci) + static_cast<int>(cj) * rc);
   }
+  if (nx < 2) std::fill(sx_.weight.begin(), sx_.weight.begin() + 4 * n, 0.0);
 }
 
 void ParticleCoupling::drag_and_sources(const Particles& particles, const VoidFraction& void_fraction,

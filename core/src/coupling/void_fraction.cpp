@@ -25,11 +25,28 @@ double half_chord_integral(double t, double r) {
   return 0.5 * (t * h + r * r * std::atan2(t, h));
 }
 
-// floor(s) for |s| < 2^31 without the libm call std::floor is on baseline x86-64 (no SSE4.1
-// roundsd): truncation, one down for negative non-integers. Exact.
-inline int floor_int(double s) {
-  const int k = static_cast<int>(s);
-  return k - (s < static_cast<double>(k) ? 1 : 0);
+inline double atan2_inline(double y, double x) {
+  constexpr double kTanPi8 = 0.41421356237309504880;  // tan(pi / 8)
+  // atan(t) / t = sum c_k (t^2)^k on [0, tan(pi/8)], highest power first.
+  constexpr double c[11] = {0.021135373157693246, -0.04348052215716462, 0.056883492268090106,
+                            -0.06640233930429408, 0.07689953496306857, -0.09090773074808414,
+                            0.11111106180455946, -0.14285714180976467, 0.1999999999885511,
+                            -0.3333333333332844, 1.0};
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double hi = ax > ay ? ax : ay, lo = ax > ay ? ay : ax;
+  if (!(hi > 0.0)) return hi == 0.0 ? y : hi;  // (+-0, +-0) -> +-0, NaN -> NaN
+  double t = lo / hi, base = 0.0;
+  if (t > kTanPi8) {  // atan(t) = pi/4 + atan((t - 1) / (t + 1)), one division from lo and hi
+    t = (lo - hi) / (lo + hi);
+    base = 0.25 * kPi;
+  }
+  const double z = t * t;
+  double poly = c[0];
+  for (int k = 1; k < 11; ++k) poly = poly * z + c[k];
+  double angle = base + t * poly;
+  if (ay > ax) angle = 0.5 * kPi - angle;
+  if (x < 0.0) angle = kPi - angle;
+  return std::signbit(y) ? -angle : angle;
 }
 
 // The area of the disc of radius r (centre at the origin) beyond the line x = t, {x > t}: the cap
@@ -39,7 +56,7 @@ inline double beyond(double t, double r, double disc) {
   if (t >= r) return 0.0;
   if (t <= -r) return disc;
   const double s = std::abs(t), h = std::sqrt((r - s) * (r + s));
-  const double cap = r * r * std::atan2(h, s) - s * h;
+  const double cap = r * r * atan2_inline(h, s) - s * h;
   return t >= 0.0 ? cap : disc - cap;
 }
 
@@ -55,7 +72,7 @@ double quadrant(double a, double b, double r, double disc) {
   if (b <= -r) return beyond(a, r, disc);
   if (a * a + b * b < r * r) {
     const double xb = std::sqrt((r - b) * (r + b)), ya = std::sqrt((r - a) * (r + a));
-    const double dphi = std::atan2(xb * ya - a * b, a * xb + b * ya);
+    const double dphi = atan2_inline(xb * ya - a * b, a * xb + b * ya);
     return 0.5 * (r * r * dphi - b * xb - a * ya) + a * b;
   }
   if (a >= 0.0 && b >= 0.0) return 0.0;
@@ -64,6 +81,8 @@ double quadrant(double a, double b, double r, double disc) {
 }
 
 }  // namespace
+
+double atan2_fast(double y, double x) { return atan2_inline(y, x); }
 
 double hoomans_factor() { return 2.0 / std::sqrt(kPi * std::sqrt(3.0)); }
 
@@ -157,7 +176,12 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
     const double disc = kPi * r * r;
     const double volume_share = d * inv_cell_volume * (2.0 / 3.0);  // Phi per m^2 of disc: (pi d^3 / 6) / (pi r^2)
     // Clamped before the conversion so that a disc far outside stays in range.
-    const auto cell = [](double s, int last) { return std::clamp(floor_int(std::clamp(s, -1.0, last + 1.0)), 0, last); };
+    // The cell of coordinate s (in cells) clamped into [0, last]: clamping to 0 first makes the
+    // truncation a floor; branch-free, and NaN lands in cell 0.
+    const auto cell = [](double s, int last) {
+      s = s > 0.0 ? s : 0.0;
+      return static_cast<int>(s < last ? s : last);
+    };
     const int i_lo = cell((cx - r - x0) * inv_dx, nx - 1), i_hi = cell((cx + r - x0) * inv_dx, nx - 1);
     const int j_lo = cell((cy - r - y0) * inv_dy, ny - 1), j_hi = cell((cy + r - y0) * inv_dy, ny - 1);
     if (i_lo == i_hi && j_lo == j_hi) {  // inside one cell (usual for d << dx): no trigonometry

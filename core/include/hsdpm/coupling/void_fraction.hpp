@@ -40,6 +40,13 @@ double hoomans_3d(double eps_2d);
 // the points where the circle crosses y0 and y1.
 double disc_rectangle_overlap(double cx, double cy, double r, double x0, double x1, double y0, double y1);
 
+// atan2(y, x) to about 2 ulp (relative 5e-16, tested against std::atan2) without the libm call,
+// whose generality costs about three times as much and which the cut discs of every step need:
+// octant reduction to t in [0, 1], t > tan(pi/8) shifted by pi/4, then a degree-10 polynomial in
+// t^2 (Chebyshev interpolant of atan(t)/t on [0, tan^2(pi/8)], interpolation error 3.5e-17).
+// Signed zeros as std::atan2 except atan2(+-0, +-0) = +-0; NaN in, NaN out.
+double atan2_fast(double y, double x);
+
 class VoidFraction {
  public:
   // min_void_fraction: the lower clip (0, 1).
