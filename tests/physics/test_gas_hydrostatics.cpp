@@ -110,7 +110,8 @@ TEST_P(GasHydrostatics, GasAtRestInAPackedBedStaysAtRest) {
 // a circulation across the 3-cell width, v = (a, -2a, a) (zero net flux in a row, which the
 // pressure enforces), which only viscosity damps. For that mode the discrete no-slip Laplacian
 // (ghost v = -v) gives mu L v = -(11/3) mu / dx^2 v, so it decays with tau = 3 rho dx^2 / (11 mu)
-// = 1.82 s, per backward-Euler step by 1 / (1 + dt / tau). The test checks that decay of the
+// = 1.82 s, per backward-Euler step by 1 / (1 + dt / tau), per semi-implicit step (viscous stress
+// explicit) by 1 - dt / tau: over 100 steps the two differ by 0.3%, which the test resolves. The test checks that decay of the
 // centre column's v at mid-height between t = 1 s and 2 s to 1%: the mode is not exactly
 // one-dimensional (its vertical closure over the 0.3 m height adds (pi / 0.3)^2 / 3.7e4 = 0.3% to
 // the decay rate) and rho_g varies by 4e-5 over the column.
@@ -129,7 +130,10 @@ TEST_P(GasHydrostatics, UniformStartRelaxesToHydrostaticBalance) {
   }
   const double v_at_2s = gc.v[gc.fy(1, 15)];
   const double tau = 3.0 * gc.rho_g[gc.c(1, 15)] * gc.grid.dx * gc.grid.dx / (11.0 * gc.boundary.viscosity);
-  const double expected = std::pow(1.0 + dt / tau, -100.0);
+  // Backward Euler (kinsol) damps the mode by 1 / (1 + dt / tau) per step; implicit_pressure's
+  // default semi_implicit scheme, with the viscous stress explicit, by 1 - dt / tau.
+  const double expected = GetParam() == "implicit_pressure" ? std::pow(1.0 - dt / tau, 100.0)
+                                                            : std::pow(1.0 + dt / tau, -100.0);
   std::printf("relaxation: hydrostatic error %.2e -> %.2e, max speed %.2e m/s; circulation decay "
               "over 1 s %.4f, viscous mode (tau %.3f s) %.4f\n",
               initial, hydrostatic_error(gc), max_speed(gc), v_at_2s / v_at_1s, tau, expected);

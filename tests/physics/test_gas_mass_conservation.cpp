@@ -80,23 +80,35 @@ void run_with(const char* solver_name, const nlohmann::json& overrides, const ch
   std::printf("%s %s: worst relative mass imbalance per step %.2e\n", solver_name, label, worst);
 }
 
-void run(const char* linear_solver, const char* convection,
-         const char* momentum_solver = "bicgstab_jacobi") {
-  run_with("implicit_pressure",
-           {{"linear_solver", linear_solver},
-            {"momentum_solver", momentum_solver},
-            {"convection", convection}},
-           (std::string(linear_solver) + "/" + convection + "/" + momentum_solver).c_str());
+// implicit_pressure with its default semi_implicit scheme (no momentum solves), or with the
+// implicit scheme and a momentum solver.
+void run(const char* linear_solver, const char* convection, const char* momentum_solver = nullptr) {
+  nlohmann::json params = {{"linear_solver", linear_solver}, {"convection", convection}};
+  std::string label = std::string(linear_solver) + "/" + convection;
+  if (momentum_solver != nullptr) {
+    params["momentum_scheme"] = "implicit";
+    params["momentum_solver"] = momentum_solver;
+    label += std::string("/implicit/") + momentum_solver;
+  }
+  run_with("implicit_pressure", params, label.c_str());
 }
 
 TEST(GasMassConservation, TransientBubbleAndJetSparseLU) { run("sparse_lu", "upwind"); }
 TEST(GasMassConservation, TransientBubbleAndJetBiCGSTAB) { run("bicgstab_ilut", "upwind"); }
 TEST(GasMassConservation, TransientBubbleAndJetIlu0Default) { run("bicgstab_ilu0", "upwind"); }
-TEST(GasMassConservation, TransientBubbleAndJetIlu0Everywhere) {
+TEST(GasMassConservation, TransientBubbleAndJetVanLeer) { run("sparse_lu", "van_leer"); }
+TEST(GasMassConservation, TransientBubbleAndJetImplicitScheme) {
+  run("bicgstab_ilu0", "upwind", "bicgstab_jacobi");
+}
+TEST(GasMassConservation, TransientBubbleAndJetImplicitSchemeIlu0Everywhere) {
   run("bicgstab_ilu0", "upwind", "bicgstab_ilu0");
 }
-TEST(GasMassConservation, TransientBubbleAndJetVanLeer) { run("sparse_lu", "van_leer"); }
-TEST(GasMassConservation, TransientBubbleAndJetAllSparseLU) { run("sparse_lu", "upwind", "as_pressure"); }
+TEST(GasMassConservation, TransientBubbleAndJetImplicitSchemeAllSparseLU) {
+  run("sparse_lu", "upwind", "as_pressure");
+}
+TEST(GasMassConservation, TransientBubbleAndJetImplicitSchemeVanLeer) {
+  run("bicgstab_ilu0", "van_leer", "bicgstab_jacobi");
+}
 #ifdef HSDPM_HAVE_KINSOL
 TEST(GasMassConservation, TransientBubbleAndJetKinsolSpgmr) {
   run_with("kinsol", {{"krylov", "spgmr"}}, "spgmr");

@@ -29,8 +29,10 @@ TEST(GasParameters, DescriptorDeclaresKindThreadsAndDefaults) {
   const auto* ops = static_cast<const hsdpm_gas_solver_ops*>(model()->ops);
   EXPECT_EQ(ops->hdr.type, static_cast<uint32_t>(HSDPM_TYPE_GAS_SOLVER_OPS));
   const json p = hsdpm::test::params_with(model());
-  EXPECT_EQ(p["tolerance"], 1e-8);
+  EXPECT_EQ(p["tolerance"], 1e-6);
   EXPECT_EQ(p["max_iterations"], 50);
+  EXPECT_EQ(p["momentum_scheme"], "semi_implicit");
+  EXPECT_EQ(p["stability_limit"], 1);
   GasSolverHandle solver(model(), p);
   EXPECT_EQ(solver.status(), HSDPM_OK) << solver.message();
 }
@@ -64,6 +66,10 @@ TEST(GasParameters, BadParametersAreRefusedWithAMessage) {
       {{{"pressure_tolerance", 0.0}}, "/pressure_tolerance: must be in (0, 0.5], got 0"},
       {{{"convection", "quick"}},
        "/convection: must be one of \"upwind\", \"van_leer\", got \"quick\""},
+      {{{"momentum_scheme", "explicit"}},
+       "/momentum_scheme: must be one of \"semi_implicit\", \"implicit\", got \"explicit\""},
+      {{{"stability_limit", 1.5}}, "/stability_limit: must be in (0, 1], got 1.5"},
+      {{{"stability_limit", 0.0}}, "/stability_limit: must be in (0, 1], got 0"},
   };
   expect_refused(model(), cases);
 }
@@ -93,8 +99,9 @@ TEST(GasParameters, BadCallsAreRefusedByTheHeaderChecks) {
 }
 
 // A step from rest in which a 20 m/s jet switches on into a dense bed: one pressure correction
-// cannot reach the 1e-8 residual (the inflow density depends on the pressure and the Picard
-// convection fluxes lag), so the step is refused and the fields are left at t.
+// cannot reach the default 1e-6 residual (the Newton matrix of the semi-implicit scheme is exact,
+// but the terms quadratic in the pressure change, density times velocity change, are not small
+// for a step that moves this much gas), so the step is refused and the fields are left at t.
 TEST(GasParameters, NonConvergenceAsksForASmallerStepAndLeavesFieldsUnchanged) {
   GasCase gc(8, 12, 0.08, 0.12);
   gc.set_eps(0.45);
@@ -115,8 +122,44 @@ TEST(GasParameters, NonConvergenceAsksForASmallerStepAndLeavesFieldsUnchanged) {
   GasSolverHandle patient(model(), hsdpm::test::params_with(model()));
   ASSERT_EQ(patient.setup(gc), HSDPM_OK);
   EXPECT_EQ(patient.advance(gc, 0.0, 1e-3, &report), HSDPM_OK) << patient.last_message();
-  EXPECT_LT(report.mass_residual, 1e-8);
+  EXPECT_LT(report.mass_residual, 1e-6);
   EXPECT_GT(report.outer_iterations, 1u);
+}
+
+// The semi-implicit scheme's explicit convection is stable only while the gas Courant number
+// |v| dt / dy stays below 1 (no drag, negligible viscosity: the stability number is the Courant
+// number, docs/gas.md): gas moving at 20 m/s through 1 cm cells is refused at dt = 1e-3 s
+// (Courant number 2) with the fields left at t, and accepted at 2.5e-4 s (0.5), which in turn a
+// stability_limit of 0.25 refuses. The implicit scheme has no such limit.
+TEST(GasParameters, UnstableExplicitTermsAskForASmallerStep) {
+  auto make = []() {
+    GasCase gc(6, 10, 0.06, 0.1);
+    gc.set_inlet(20.0);
+    for (int j = 0; j <= gc.ny(); ++j)
+      for (int i = 0; i < gc.nx(); ++i) gc.v[gc.fy(i, j)] = 20.0;
+    return gc;
+  };
+  GasCase gc = make();
+  const GasCase before = gc;
+  GasSolverHandle solver(model(), hsdpm::test::params_with(model()));
+  ASSERT_EQ(solver.setup(gc), HSDPM_OK);
+  EXPECT_EQ(solver.advance(gc, 0.0, 1e-3), HSDPM_W_RETRY_SMALLER);
+  EXPECT_EQ(gc.p, before.p);
+  EXPECT_EQ(gc.u, before.u);
+  EXPECT_EQ(gc.v, before.v);
+  EXPECT_EQ(solver.advance(gc, 0.0, 2.5e-4), HSDPM_OK) << solver.last_message();
+
+  GasCase strict_case = make();
+  GasSolverHandle strict(model(), hsdpm::test::params_with(model(), {{"stability_limit", 0.25}}));
+  ASSERT_EQ(strict.setup(strict_case), HSDPM_OK);
+  EXPECT_EQ(strict.advance(strict_case, 0.0, 2.5e-4), HSDPM_W_RETRY_SMALLER);
+  EXPECT_EQ(strict.advance(strict_case, 0.0, 1e-4), HSDPM_OK) << strict.last_message();
+
+  GasCase implicit_case = make();
+  GasSolverHandle implicit(model(),
+                           hsdpm::test::params_with(model(), {{"momentum_scheme", "implicit"}}));
+  ASSERT_EQ(implicit.setup(implicit_case), HSDPM_OK);
+  EXPECT_EQ(implicit.advance(implicit_case, 0.0, 1e-3), HSDPM_OK) << implicit.last_message();
 }
 
 #ifdef HSDPM_HAVE_KINSOL

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "gas_harness.hpp"
 #include "gas_solvers.hpp"
@@ -29,32 +31,43 @@ struct ChannelResult {
   int steps;
 };
 
-ChannelResult run_channel(const hsdpm_model* model, unsigned nx, unsigned ny,
-                          const char* convection) {
+// viscous_number = mu dt / (rho_g dx^2) sets the step. The steady state does not depend on dt
+// (for implicit_pressure's semi_implicit scheme too: with u^{n+1} = u^n its face equations are
+// the backward-Euler ones), so any stable step reaches the same discrete profile.
+ChannelResult run_channel(const hsdpm_model* model, const nlohmann::json& scheme, unsigned nx,
+                          unsigned ny, const char* convection, double viscous_number) {
   GasCase gc(nx, ny, kWidth, kHeight);
   gc.boundary.viscosity = kMu;
   gc.set_inlet(kU);
-  GasSolverHandle solver(model, hsdpm::test::params_with(
-                                    model, {{"convection", convection}, {"max_iterations", 400}}));
+  // A step's residual r leaves velocity noise up to about r dy / dt, which must stay below the
+  // steady-state criterion (1e-6 U = 1e-8 m/s): 7e-9 m/s at tolerance 1e-8 and viscous number 5,
+  // 2e-9 m/s at 1e-10 and 0.15 (the semi-implicit step). The implicit pressure-correction
+  // iterations stagnate at 1e-10 (round-off of p ~ 1e5 Pa), so each gets the loosest that fits.
+  const double tolerance = viscous_number < 1.0 ? 1e-10 : 1e-8;
+  nlohmann::json params = scheme;
+  params.update({{"convection", convection}, {"max_iterations", 400}, {"tolerance", tolerance}});
+  GasSolverHandle solver(model, hsdpm::test::params_with(model, params));
   EXPECT_EQ(solver.status(), HSDPM_OK) << solver.message();
   EXPECT_EQ(solver.setup(gc), HSDPM_OK) << solver.last_message();
-  // The steady state of backward Euler does not depend on dt; march until it is reached. dt keeps
-  // the viscous number mu dt / (rho dx^2) at 5, where the pressure-correction iterations still
-  // converge in tens of iterations (docs/gas.md, convergence).
-  const double dt = 1.5e-3 * std::pow(20.0 / nx, 2);
+  const double rho = gc.drho_dp() * gc.boundary.outlet_pressure, dx = gc.grid.dx;
+  const double dt = viscous_number * rho * dx * dx / kMu;
+  // Steady to 1e-6 U over the interval dt_5 of viscous number 5 (one step of the implicit
+  // solvers; 2.5e-3 of the smallest discretisation error compared), within 1.2 s simulated.
+  const int interval = std::max(1, static_cast<int>(std::lround(5.0 / viscous_number)));
+  const int max_steps = static_cast<int>(std::ceil(1.2 / dt));
   int steps = 0;
-  for (; steps < 600; ++steps) {
-    const std::vector<double> before = gc.v;
+  std::vector<double> before = gc.v;
+  for (; steps < max_steps; ++steps) {
     const hsdpm_status s = solver.advance(gc, steps * dt, dt);
     EXPECT_EQ(s, HSDPM_OK) << solver.last_message();
     if (s != HSDPM_OK) break;
+    if ((steps + 1) % interval != 0) continue;
     double change = 0.0;
     for (size_t k = 0; k < before.size(); ++k) change = std::max(change, std::fabs(gc.v[k] - before[k]));
-    // Steady to 1e-6 U per step: about the noise that the 1e-8 mass tolerance leaves in each
-    // step, and three orders below the smallest discretisation error compared (2.5e-3).
     if (change < 1e-6 * kU) break;
+    before = gc.v;
   }
-  EXPECT_LT(steps, 600) << "no steady state";
+  EXPECT_LT(steps, max_steps) << "no steady state";
   double worst = 0.0;
   for (int j = 0; j <= gc.ny(); ++j) {
     const double y = j * gc.grid.dy;
@@ -76,19 +89,40 @@ ChannelResult run_channel(const hsdpm_model* model, unsigned nx, unsigned ny,
   return {worst, steps};
 }
 
+// Every solver of the build with its defaults, and implicit_pressure with its implicit momentum
+// scheme ("implicit_pressure_implicit_scheme"), the one meant for viscous-dominated steps.
+std::vector<std::string> variants() {
+  std::vector<std::string> v = hsdpm::test::gas_solver_names();
+  v.push_back("implicit_pressure_implicit_scheme");
+  return v;
+}
+
 class GasPoiseuille : public ::testing::TestWithParam<std::string> {
  protected:
-  const hsdpm_model* model() const { return hsdpm::test::gas_solver_model(GetParam()); }
+  bool implicit_scheme() const { return GetParam() == "implicit_pressure_implicit_scheme"; }
+  const hsdpm_model* model() const {
+    return hsdpm::test::gas_solver_model(implicit_scheme() ? "implicit_pressure" : GetParam());
+  }
+  // The implicit schemes run at viscous number 5, where implicit_pressure's pressure-correction
+  // iterations still converge in tens of iterations (docs/gas.md); implicit_pressure's default
+  // semi_implicit scheme has explicit viscous terms and runs at 0.15, a stability number of 0.7
+  // (the 4/3 (2 / dy^2 + 3 / dx^2) mu dt / rho of the faces next to a no-slip wall).
+  double viscous_number() const { return GetParam() == "implicit_pressure" ? 0.15 : 5.0; }
+  ChannelResult channel(unsigned nx, unsigned ny, const char* convection) const {
+    const nlohmann::json scheme = implicit_scheme() ? nlohmann::json{{"momentum_scheme", "implicit"}}
+                                                    : nlohmann::json::object();
+    return run_channel(model(), scheme, nx, ny, convection, viscous_number());
+  }
 };
 
 TEST_P(GasPoiseuille, DevelopedProfileWithinOnePercentAt20x40) {
-  const ChannelResult r = run_channel(model(), 20, 40, "upwind");
+  const ChannelResult r = channel(20, 40, "upwind");
   std::printf("20 x 40: max |v - v_exact| / v_max = %.3e after %d steps\n", r.max_error, r.steps);
   EXPECT_LT(r.max_error, 0.01);
 }
 
 TEST_P(GasPoiseuille, VanLeerConvectionGivesTheSameDevelopedProfile) {
-  const ChannelResult r = run_channel(model(), 20, 40, "van_leer");
+  const ChannelResult r = channel(20, 40, "van_leer");
   std::printf("20 x 40 van Leer: max error %.3e after %d steps\n", r.max_error, r.steps);
   EXPECT_LT(r.max_error, 0.01);
 }
@@ -97,9 +131,9 @@ TEST_P(GasPoiseuille, VanLeerConvectionGivesTheSameDevelopedProfile) {
 // beyond the time budget of the unit tests). Expected 2; the band [1.8, 2.2] allows for the
 // pre-asymptotic ratio of the coarsest pair (5 cells per width).
 TEST_P(GasPoiseuille, ErrorFallsAtSecondOrderUnderRefinement) {
-  const double e1 = run_channel(model(), 5, 10, "upwind").max_error;
-  const double e2 = run_channel(model(), 10, 20, "upwind").max_error;
-  const double e3 = run_channel(model(), 20, 40, "upwind").max_error;
+  const double e1 = channel(5, 10, "upwind").max_error;
+  const double e2 = channel(10, 20, "upwind").max_error;
+  const double e3 = channel(20, 40, "upwind").max_error;
   const double p12 = std::log2(e1 / e2), p23 = std::log2(e2 / e3);
   std::printf("errors %.4e %.4e %.4e; observed order %.3f %.3f\n", e1, e2, e3, p12, p23);
   EXPECT_GT(p12, 1.8);
@@ -108,8 +142,7 @@ TEST_P(GasPoiseuille, ErrorFallsAtSecondOrderUnderRefinement) {
   EXPECT_LT(p23, 2.2);
 }
 
-INSTANTIATE_TEST_SUITE_P(EverySolver, GasPoiseuille,
-                         ::testing::ValuesIn(hsdpm::test::gas_solver_names()),
+INSTANTIATE_TEST_SUITE_P(EverySolver, GasPoiseuille, ::testing::ValuesIn(variants()),
                          hsdpm::test::solver_param_name);
 
 }  // namespace

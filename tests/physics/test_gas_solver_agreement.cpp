@@ -69,7 +69,10 @@ TEST(GasSolverAgreement, JetIntoNonUniformBedOver02s) {
   std::unique_ptr<GasCase> a = make_case(), b = make_case();
   const auto* ma = hsdpm::test::gas_solver_model("implicit_pressure");
   const auto* mb = hsdpm::test::gas_solver_model("kinsol");
-  GasSolverHandle sa(ma, hsdpm::test::params_with(ma, {{"tolerance", kTol}}));
+  // implicit_pressure's implicit momentum scheme: the backward-Euler equations kinsol solves (its
+  // default semi_implicit scheme differs from them by O(dt), SemiImplicitSchemeIsFirstOrderClose).
+  GasSolverHandle sa(ma, hsdpm::test::params_with(ma, {{"tolerance", kTol},
+                                                       {"momentum_scheme", "implicit"}}));
   GasSolverHandle sb(mb, hsdpm::test::params_with(mb, {{"tolerance", kTol}}));
   ASSERT_EQ(sa.status(), HSDPM_OK) << sa.message();
   ASSERT_EQ(sb.status(), HSDPM_OK) << sb.message();
@@ -105,6 +108,59 @@ TEST(GasSolverAgreement, JetIntoNonUniformBedOver02s) {
   EXPECT_GT(dp_bed, 100.0);  // the case is not trivial: the flow builds a bed pressure drop
   EXPECT_LT(worst_p, 2e-5);
   EXPECT_LT(worst_u, 3.3e-7);
+}
+
+}  // namespace
+
+namespace {
+
+// implicit_pressure's default semi_implicit scheme (convection and viscous stress at t) against
+// its implicit scheme (all at t + dt) on the same transient: both are first order in time, so the
+// difference of their states at a fixed time must be O(dt) and halve when dt halves. Checked on
+// the jet of JetIntoNonUniformBedOver02s at t = 0.05 s (through the start-up: the jet and the bed
+// pressure drop building up) for dt = 2e-4, 1e-4, 5e-5 s: the ratios of successive differences
+// must be 2 within 20% (the O(dt^2) remainder at these steps), and the differences small
+// against the state (below 1% of the jet's 7 m/s). Tolerance 1e-12: each state is then within
+// 2e-7 Pa and 3e-9 m/s of its scheme's exact step (the bounds of the test above, scaled), far
+// below the differences measured (docs/gas.md).
+struct Difference {
+  double p, v;  // max |dp| [Pa], max |du|, |dv| [m/s] between the schemes
+};
+
+Difference schemes_at_005s(double dt) {
+  std::unique_ptr<GasCase> a = make_case(), b = make_case();
+  const auto* m = hsdpm::test::gas_solver_model("implicit_pressure");
+  GasSolverHandle sa(m, hsdpm::test::params_with(m, {{"tolerance", 1e-12}}));
+  GasSolverHandle sb(m, hsdpm::test::params_with(m, {{"tolerance", 1e-12},
+                                                     {"momentum_scheme", "implicit"}}));
+  EXPECT_EQ(sa.setup(*a), HSDPM_OK);
+  EXPECT_EQ(sb.setup(*b), HSDPM_OK);
+  const int steps = static_cast<int>(std::lround(0.05 / dt));
+  for (int step = 0; step < steps; ++step) {
+    EXPECT_EQ(sa.advance(*a, step * dt, dt), HSDPM_OK) << "step " << step << " " << sa.last_message();
+    EXPECT_EQ(sb.advance(*b, step * dt, dt), HSDPM_OK) << "step " << step << " " << sb.last_message();
+  }
+  Difference d{0.0, 0.0};
+  for (int j = 0; j < a->ny(); ++j)
+    for (int i = 0; i < a->nx(); ++i)
+      d.p = std::max(d.p, std::fabs(a->p[a->c(i, j)] - b->p[b->c(i, j)]));
+  for (size_t k = 0; k < a->u.size(); ++k) d.v = std::max(d.v, std::fabs(a->u[k] - b->u[k]));
+  for (size_t k = 0; k < a->v.size(); ++k) d.v = std::max(d.v, std::fabs(a->v[k] - b->v[k]));
+  return d;
+}
+
+TEST(GasSolverAgreement, SemiImplicitSchemeIsFirstOrderClose) {
+  const Difference d1 = schemes_at_005s(2e-4), d2 = schemes_at_005s(1e-4),
+                   d3 = schemes_at_005s(5e-5);
+  std::printf("semi_implicit - implicit at 0.05 s: dt 2e-4: %.3e Pa %.3e m/s; 1e-4: %.3e Pa "
+              "%.3e m/s; 5e-5: %.3e Pa %.3e m/s; ratios p %.3f %.3f, v %.3f %.3f\n",
+              d1.p, d1.v, d2.p, d2.v, d3.p, d3.v, d1.p / d2.p, d2.p / d3.p, d1.v / d2.v,
+              d2.v / d3.v);
+  EXPECT_LT(d2.v, 0.07);
+  for (double ratio : {d1.p / d2.p, d2.p / d3.p, d1.v / d2.v, d2.v / d3.v}) {
+    EXPECT_GT(ratio, 1.6);
+    EXPECT_LT(ratio, 2.4);
+  }
 }
 
 }  // namespace

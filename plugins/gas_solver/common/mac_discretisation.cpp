@@ -82,6 +82,8 @@ void MacDiscretisation::setup(const hsdpm_gas_grid& grid, bool van_leer) {
   w.ny = static_cast<int>(grid.ny);
   w.dx = grid.dx;
   w.dy = grid.dy;
+  w.inv_dx_ = 1.0 / grid.dx;
+  w.inv_dy_ = 1.0 / grid.dy;
   const size_t n_cells = static_cast<size_t>(nx + 2) * (ny + 2);
   const size_t n_fx = static_cast<size_t>(nx + 1) * (ny + 2);
   const size_t n_fy = static_cast<size_t>(nx + 2) * (ny + 1);
@@ -89,6 +91,8 @@ void MacDiscretisation::setup(const hsdpm_gas_grid& grid, bool van_leer) {
   for (auto* a : {&w.u, &w.u_old, &w.d_u, &w.flux_x}) a->assign(n_fx, 0.0);
   for (auto* a : {&w.v, &w.v_old, &w.d_v, &w.flux_y}) a->assign(n_fy, 0.0);
   w.residual.assign(static_cast<size_t>(nx) * ny, 0.0);
+  for (auto* a : {&w.b_u, &w.m_u}) a->assign(n_fx, 0.0);
+  for (auto* a : {&w.b_v, &w.m_v}) a->assign(n_fy, 0.0);
 
   std::vector<std::array<int, 5>> cols;
   // x-momentum: interior x-faces.
@@ -225,11 +229,12 @@ void MacDiscretisation::update_fluxes() {
 double MacDiscretisation::mass_residual() {
   MacDiscretisation& w = *this;
   double worst = 0.0;
+  const double inv_dt = 1.0 / dt, inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
-      const double d = (w.er[w.c(i, j)] - w.er_old[w.c(i, j)]) / dt +
-                       (w.flux_x[w.fx(i + 1, j)] - w.flux_x[w.fx(i, j)]) / dx +
-                       (w.flux_y[w.fy(i, j + 1)] - w.flux_y[w.fy(i, j)]) / dy;
+      const double d = (w.er[w.c(i, j)] - w.er_old[w.c(i, j)]) * inv_dt +
+                       (w.flux_x[w.fx(i + 1, j)] - w.flux_x[w.fx(i, j)]) * inv_dx +
+                       (w.flux_y[w.fy(i, j + 1)] - w.flux_y[w.fy(i, j)]) * inv_dy;
       w.residual[w.cell_unknown(i, j)] = d;
       const double rel = std::fabs(d) * dt / w.er[w.c(i, j)];
       if (!(rel <= worst)) worst = rel;  // NaN propagates
@@ -237,11 +242,20 @@ double MacDiscretisation::mass_residual() {
   return worst;
 }
 
-void MacDiscretisation::assemble_u() {
+void MacDiscretisation::assemble_u() { momentum_u<false>(); }
+
+// kExplicit: the same spatial operator applied to the current u (the state at t, see
+// explicit_momentum()) instead of assembled; ap and b then collect only the spatial terms.
+template <bool kExplicit>
+double MacDiscretisation::momentum_u() {
   MacDiscretisation& w = *this;
-  if (nx < 2) return;
+  if (nx < 2) return 0.0;
   StencilSystem& s = w.mom_u;
-  s.clear();
+  if (!kExplicit) s.clear();
+  double worst = 0.0;
+  // Multiplications by inverses: divisions were most of the cost of this loop.
+  const double inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;
+  const double mu_dx2 = mu * inv_dx * inv_dx, mu_dy2 = mu * inv_dy * inv_dy;
   for (int j = 0; j < ny; ++j)
     for (int i = 1; i < nx; ++i) {
       const int r = w.u_unknown(i, j);
@@ -249,13 +263,20 @@ void MacDiscretisation::assemble_u() {
       const double erf = 0.5 * (w.er[L] + w.er[R]);
       const double erof = 0.5 * (w.er_old[L] + w.er_old[R]);
       const double epsf = 0.5 * (w.eps[L] + w.eps[R]);
-      double ap = erf / dt + coupled(coupling.k_x, f);
-      double b = erof * w.u_old[f] / dt + coupled(coupling.s_x, f) + erf * gx -
-                 epsf * (w.p[R] - w.p[L]) / dx;
-      double sum_nb = 0.0;
+      double ap = kExplicit ? 0.0 : erf / dt + coupled(coupling.k_x, f);
+      double b = kExplicit ? 0.0
+                           : erof * w.u_old[f] / dt + coupled(coupling.s_x, f) + erf * gx -
+                                 epsf * (w.p[R] - w.p[L]) * inv_dx;
+      double sum_nb = 0.0, nb_value = 0.0, ap_viscous = 0.0;
       auto neighbour = [&](E::Entry k, bool unknown, double a) {
         if (unknown) {
-          s.add(r, k, -a);
+          if (kExplicit) {
+            const int nb = k == E::E ? w.fx(i + 1, j) : k == E::W ? w.fx(i - 1, j)
+                         : k == E::N ? w.fx(i, j + 1) : w.fx(i, j - 1);
+            nb_value += a * w.u[nb];
+          } else {
+            s.add(r, k, -a);
+          }
           sum_nb += a;
         }
       };
@@ -265,21 +286,22 @@ void MacDiscretisation::assemble_u() {
       const double fw = 0.5 * (w.flux_x[w.fx(i - 1, j)] + w.flux_x[w.fx(i, j)]);
       const double fn = 0.5 * (w.flux_y[w.fy(i - 1, j + 1)] + w.flux_y[w.fy(i, j + 1)]);
       const double fs = 0.5 * (w.flux_y[w.fy(i - 1, j)] + w.flux_y[w.fy(i, j)]);
-      ap += std::max(fe, 0.0) / dx + std::max(-fw, 0.0) / dx + std::max(fn, 0.0) / dy +
-            std::max(-fs, 0.0) / dy;
-      neighbour(E::E, has_e, std::max(-fe, 0.0) / dx);  // wall: u = 0
-      neighbour(E::W, has_w, std::max(fw, 0.0) / dx);
-      if (has_n) neighbour(E::N, true, std::max(-fn, 0.0) / dy);
-      else ap -= std::max(-fn, 0.0) / dy;  // outlet: zero gradient, u_N = u_P
-      if (has_s) neighbour(E::S, true, std::max(fs, 0.0) / dy);  // inlet: gas enters with u = 0
+      ap += std::max(fe, 0.0) * inv_dx + std::max(-fw, 0.0) * inv_dx + std::max(fn, 0.0) * inv_dy +
+            std::max(-fs, 0.0) * inv_dy;
+      neighbour(E::E, has_e, std::max(-fe, 0.0) * inv_dx);  // wall: u = 0
+      neighbour(E::W, has_w, std::max(fw, 0.0) * inv_dx);
+      if (has_n) neighbour(E::N, true, std::max(-fn, 0.0) * inv_dy);
+      else ap -= std::max(-fn, 0.0) * inv_dy;  // outlet: zero gradient, u_N = u_P
+      if (has_s) neighbour(E::S, true, std::max(fs, 0.0) * inv_dy);  // inlet: gas enters with u = 0
       // Viscous stress: the Laplacian part implicit, the rest lagged.
       if (mu > 0.0) {
-        const double ce = w.eps[R] * mu / (dx * dx), cw = w.eps[L] * mu / (dx * dx);
+        const double ce = w.eps[R] * mu_dx2, cw = w.eps[L] * mu_dx2;
         const double en = 0.25 * (w.eps[L] + w.eps[R] + w.eps[w.c(i - 1, j + 1)] +
                                   w.eps[w.c(i, j + 1)]);
         const double es = 0.25 * (w.eps[L] + w.eps[R] + w.eps[w.c(i - 1, j - 1)] +
                                   w.eps[w.c(i, j - 1)]);
-        const double cn = en * mu / (dy * dy), cs = es * mu / (dy * dy);
+        const double cn = en * mu_dy2, cs = es * mu_dy2;
+        const double ap_before = ap;
         ap += ce + cw;
         neighbour(E::E, has_e, ce);
         neighbour(E::W, has_w, cw);
@@ -293,15 +315,16 @@ void MacDiscretisation::assemble_u() {
         } else {
           ap += 2.0 * cs;  // u = 0 on the distributor plane, dy / 2 away
         }
+        ap_viscous = ap - ap_before;
         auto normal = [&](int ci) {
-          const double ux = (w.u[w.fx(ci + 1, j)] - w.u[w.fx(ci, j)]) / dx;
+          const double ux = (w.u[w.fx(ci + 1, j)] - w.u[w.fx(ci, j)]) * inv_dx;
           return w.eps[w.c(ci, j)] * mu * (ux - third2 * div_at(ci, j));
         };
-        b += (normal(i) - normal(i - 1)) / dx;
+        b += (normal(i) - normal(i - 1)) * inv_dx;
         const double tn =
-            has_n ? en * mu * (w.v[w.fy(i, j + 1)] - w.v[w.fy(i - 1, j + 1)]) / dx : 0.0;
-        const double ts = es * mu * (w.v[w.fy(i, j)] - w.v[w.fy(i - 1, j)]) / dx;
-        b += (tn - ts) / dy;
+            has_n ? en * mu * (w.v[w.fy(i, j + 1)] - w.v[w.fy(i - 1, j + 1)]) * inv_dx : 0.0;
+        const double ts = es * mu * (w.v[w.fy(i, j)] - w.v[w.fy(i - 1, j)]) * inv_dx;
+        b += (tn - ts) * inv_dy;
       }
       if (van_leer_on) {
         auto uu = [&](int ii, int jj) {  // u with the boundary values of the convection
@@ -313,27 +336,41 @@ void MacDiscretisation::assemble_u() {
         const double up = w.u[f];
         double corr = 0.0;  // net outflow of the correction from the control volume
         corr += (fe >= 0 ? limited_correction(fe, up, uu(i + 1, j), uu(i - 1, j))
-                         : limited_correction(fe, uu(i + 1, j), up, uu(i + 2, j))) / dx;
+                         : limited_correction(fe, uu(i + 1, j), up, uu(i + 2, j))) * inv_dx;
         corr -= (fw >= 0 ? limited_correction(fw, uu(i - 1, j), up, uu(i - 2, j))
-                         : limited_correction(fw, up, uu(i - 1, j), uu(i + 1, j))) / dx;
+                         : limited_correction(fw, up, uu(i - 1, j), uu(i + 1, j))) * inv_dx;
         corr += (fn >= 0 ? limited_correction(fn, up, uu(i, j + 1), uu(i, j - 1))
-                         : limited_correction(fn, uu(i, j + 1), up, uu(i, j + 2))) / dy;
+                         : limited_correction(fn, uu(i, j + 1), up, uu(i, j + 2))) * inv_dy;
         corr -= (fs >= 0 ? limited_correction(fs, uu(i, j - 1), up, uu(i, j - 2))
-                         : limited_correction(fs, up, uu(i, j - 1), uu(i, j + 1))) / dy;
+                         : limited_correction(fs, up, uu(i, j - 1), uu(i, j + 1))) * inv_dy;
         b -= corr;
       }
-      s.add(r, E::P, ap);
-      s.rhs[r] = b;
-      s.x[r] = w.u[f];
-      const double floor = 0.5 * (erf / dt + coupled(coupling.k_x, f));
-      w.d_u[f] = epsf / std::max(ap - sum_nb, floor);
+      if (kExplicit) {
+        const double k = coupled(coupling.k_x, f);
+        w.b_u[f] = erof * w.u_old[f] / dt + coupled(coupling.s_x, f) + nb_value - ap * w.u[f] + b;
+        worst = std::max(worst, stability_number(ap, ap_viscous, erof, k));
+      } else {
+        s.add(r, E::P, ap);
+        s.rhs[r] = b;
+        s.x[r] = w.u[f];
+        const double floor = 0.5 * (erf / dt + coupled(coupling.k_x, f));
+        w.d_u[f] = epsf / std::max(ap - sum_nb, floor);
+      }
     }
+  return worst;
 }
 
-void MacDiscretisation::assemble_v() {
+void MacDiscretisation::assemble_v() { momentum_v<false>(); }
+
+template <bool kExplicit>
+double MacDiscretisation::momentum_v() {
   MacDiscretisation& w = *this;
   StencilSystem& s = w.mom_v;
-  s.clear();
+  if (!kExplicit) s.clear();
+  double worst = 0.0;
+  // Multiplications by inverses: divisions were most of the cost of this loop.
+  const double inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;
+  const double mu_dx2 = mu * inv_dx * inv_dx, mu_dy2 = mu * inv_dy * inv_dy;
   for (int j = 1; j <= ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const int r = w.v_unknown(i, j);
@@ -345,13 +382,20 @@ void MacDiscretisation::assemble_v() {
       // The outlet plane y = H holds p_out: the top ghost pressure is its linear extrapolation,
       // 2 p_out - p_B, so that the top face sees (p_out - p_B) / (dy / 2).
       const double p_top = top ? 2.0 * p_out - w.p[B] : w.p[T];
-      double ap = erf / dt + coupled(coupling.k_y, f);
-      double b = erof * w.v_old[f] / dt + coupled(coupling.s_y, f) + erf * gy -
-                 epsf * (p_top - w.p[B]) / dy;
-      double sum_nb = 0.0;
+      double ap = kExplicit ? 0.0 : erf / dt + coupled(coupling.k_y, f);
+      double b = kExplicit ? 0.0
+                           : erof * w.v_old[f] / dt + coupled(coupling.s_y, f) + erf * gy -
+                                 epsf * (p_top - w.p[B]) * inv_dy;
+      double sum_nb = 0.0, nb_value = 0.0, ap_viscous = 0.0;
       auto neighbour = [&](E::Entry k, bool unknown, double a) {
         if (unknown) {
-          s.add(r, k, -a);
+          if (kExplicit) {
+            const int nb = k == E::E ? w.fy(i + 1, j) : k == E::W ? w.fy(i - 1, j)
+                         : k == E::N ? w.fy(i, j + 1) : w.fy(i, j - 1);
+            nb_value += a * w.v[nb];
+          } else {
+            s.add(r, k, -a);
+          }
           sum_nb += a;
         }
       };
@@ -363,23 +407,24 @@ void MacDiscretisation::assemble_v() {
       const double fe = 0.5 * (w.flux_x[w.fx(i + 1, j - 1)] + w.flux_x[w.fx(i + 1, j)]);
       const double fw = 0.5 * (w.flux_x[w.fx(i, j - 1)] + w.flux_x[w.fx(i, j)]);
       if (top) {
-        ap += fn / dy;  // zero gradient above the outlet: v_N = v_P in both directions
+        ap += fn * inv_dy;  // zero gradient above the outlet: v_N = v_P in both directions
       } else {
-        ap += std::max(fn, 0.0) / dy;
-        neighbour(E::N, true, std::max(-fn, 0.0) / dy);
+        ap += std::max(fn, 0.0) * inv_dy;
+        neighbour(E::N, true, std::max(-fn, 0.0) * inv_dy);
       }
-      ap += std::max(-fs, 0.0) / dy + std::max(fe, 0.0) / dx + std::max(-fw, 0.0) / dx;
-      if (has_s) neighbour(E::S, true, std::max(fs, 0.0) / dy);
-      else b += std::max(fs, 0.0) / dy * v_in;
-      neighbour(E::E, has_e, std::max(-fe, 0.0) / dx);  // walls: no flux
-      neighbour(E::W, has_w, std::max(fw, 0.0) / dx);
+      ap += std::max(-fs, 0.0) * inv_dy + std::max(fe, 0.0) * inv_dx + std::max(-fw, 0.0) * inv_dx;
+      if (has_s) neighbour(E::S, true, std::max(fs, 0.0) * inv_dy);
+      else b += std::max(fs, 0.0) * inv_dy * v_in;
+      neighbour(E::E, has_e, std::max(-fe, 0.0) * inv_dx);  // walls: no flux
+      neighbour(E::W, has_w, std::max(fw, 0.0) * inv_dx);
       if (mu > 0.0) {
-        const double cs = w.eps[B] * mu / (dy * dy);
+        const double ap_before = ap;
+        const double cs = w.eps[B] * mu_dy2;
         ap += cs;
         if (has_s) neighbour(E::S, true, cs);
         else b += cs * v_in;
         if (!top) {
-          const double cn = w.eps[T] * mu / (dy * dy);
+          const double cn = w.eps[T] * mu_dy2;
           ap += cn;
           neighbour(E::N, true, cn);
         }
@@ -387,7 +432,7 @@ void MacDiscretisation::assemble_v() {
                                   w.eps[w.c(i + 1, j)]);
         const double ew = 0.25 * (w.eps[B] + w.eps[T] + w.eps[w.c(i - 1, j - 1)] +
                                   w.eps[w.c(i - 1, j)]);
-        const double ce = ee * mu / (dx * dx), cw = ew * mu / (dx * dx);
+        const double ce = ee * mu_dx2, cw = ew * mu_dx2;
         if (has_e) {
           ap += ce;
           neighbour(E::E, true, ce);
@@ -400,16 +445,17 @@ void MacDiscretisation::assemble_v() {
         } else if (no_slip) {
           ap += 2.0 * cw;
         }
+        ap_viscous = ap - ap_before;
         auto normal = [&](int cj) {
-          const double vy = (w.v[w.fy(i, cj + 1)] - w.v[w.fy(i, cj)]) / dy;
+          const double vy = (w.v[w.fy(i, cj + 1)] - w.v[w.fy(i, cj)]) * inv_dy;
           return w.eps[w.c(i, cj)] * mu * (vy - third2 * div_at(i, cj));
         };
-        b += ((top ? 0.0 : normal(j)) - normal(j - 1)) / dy;
+        b += ((top ? 0.0 : normal(j)) - normal(j - 1)) * inv_dy;
         const double te =
-            has_e && !top ? ee * mu * (w.u[w.fx(i + 1, j)] - w.u[w.fx(i + 1, j - 1)]) / dy : 0.0;
+            has_e && !top ? ee * mu * (w.u[w.fx(i + 1, j)] - w.u[w.fx(i + 1, j - 1)]) * inv_dy : 0.0;
         const double tw =
-            has_w && !top ? ew * mu * (w.u[w.fx(i, j)] - w.u[w.fx(i, j - 1)]) / dy : 0.0;
-        b += (te - tw) / dx;
+            has_w && !top ? ew * mu * (w.u[w.fx(i, j)] - w.u[w.fx(i, j - 1)]) * inv_dy : 0.0;
+        b += (te - tw) * inv_dx;
       }
       if (van_leer_on) {
         auto vv = [&](int ii, int jj) {  // v with the boundary values of the convection
@@ -423,58 +469,141 @@ void MacDiscretisation::assemble_v() {
         double corr = 0.0;
         if (!top)
           corr += (fn >= 0 ? limited_correction(fn, up, vv(i, j + 1), vv(i, j - 1))
-                           : limited_correction(fn, vv(i, j + 1), up, vv(i, j + 2))) / dy;
+                           : limited_correction(fn, vv(i, j + 1), up, vv(i, j + 2))) * inv_dy;
         corr -= (fs >= 0 ? limited_correction(fs, vv(i, j - 1), up, vv(i, j - 2))
-                         : limited_correction(fs, up, vv(i, j - 1), vv(i, j + 1))) / dy;
+                         : limited_correction(fs, up, vv(i, j - 1), vv(i, j + 1))) * inv_dy;
         corr += (fe >= 0 ? limited_correction(fe, up, vv(i + 1, j), vv(i - 1, j))
-                         : limited_correction(fe, vv(i + 1, j), up, vv(i + 2, j))) / dx;
+                         : limited_correction(fe, vv(i + 1, j), up, vv(i + 2, j))) * inv_dx;
         corr -= (fw >= 0 ? limited_correction(fw, vv(i - 1, j), up, vv(i - 2, j))
-                         : limited_correction(fw, up, vv(i - 1, j), vv(i + 1, j))) / dx;
+                         : limited_correction(fw, up, vv(i - 1, j), vv(i + 1, j))) * inv_dx;
         b -= corr;
       }
-      s.add(r, E::P, ap);
-      s.rhs[r] = b;
-      s.x[r] = w.v[f];
-      const double floor = 0.5 * (erf / dt + coupled(coupling.k_y, f));
-      w.d_v[f] = epsf / std::max(ap - sum_nb, floor);
+      if (kExplicit) {
+        const double k = coupled(coupling.k_y, f);
+        w.b_v[f] = erof * w.v_old[f] / dt + coupled(coupling.s_y, f) + nb_value - ap * w.v[f] + b;
+        worst = std::max(worst, stability_number(ap, ap_viscous, erof, k));
+      } else {
+        s.add(r, E::P, ap);
+        s.rhs[r] = b;
+        s.x[r] = w.v[f];
+        const double floor = 0.5 * (erf / dt + coupled(coupling.k_y, f));
+        w.d_v[f] = epsf / std::max(ap - sum_nb, floor);
+      }
     }
+  return worst;
 }
 
 void MacDiscretisation::assemble_pressure() {
   MacDiscretisation& w = *this;
   StencilSystem& s = w.pressure;
   s.clear();
+  const double storage = beta / dt, inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const int r = w.cell_unknown(i, j), P = w.c(i, j);
-      s.add(r, E::P, w.eps[P] * beta / dt);
+      s.add(r, E::P, w.eps[P] * storage);
       s.rhs[r] = -w.residual[r];
       s.x[r] = 0.0;
       // Outgoing face with neighbour cell `nb` (or none): flux response enters with sign +1,
       // incoming face with sign -1. `own_first`: the face velocity points from P to nb.
-      auto face = [&](double sign, double vel, double d, double h, bool nb_unknown,
+      // m: the face velocity's response to its own mass (m_u, m_v; 0 in the implicit scheme),
+      // du_f = m d(eps rho_g)_f with d(eps rho_g)_f = (eps_P dp_P + eps_nb dp_nb) beta / 2.
+      // inv_h = 1 / h (the divisions were a fifth of this assembly's cost).
+      auto face = [&](double sign, double vel, double d, double m, double inv_h, bool nb_unknown,
                       E::Entry nb_entry, int nb_cell, bool nb_is_upwind_if_positive) {
         const bool from_p = (vel >= 0.0) != nb_is_upwind_if_positive;
         const double er_up = from_p ? w.er[P] : w.er[nb_cell];
-        const double coef = er_up * d / (h * h);
+        const double coef = er_up * d * (inv_h * inv_h);
         s.add(r, E::P, coef);
         if (nb_unknown) s.add(r, nb_entry, -coef);
-        const double dens = sign * vel * beta / h;
+        const double dens = sign * vel * beta * inv_h;
         if (from_p) s.add(r, E::P, dens * w.eps[P]);
         else if (nb_unknown) s.add(r, nb_entry, dens * w.eps[nb_cell]);
+        if (m != 0.0) {
+          const double cm = sign * er_up * m * 0.5 * beta * inv_h;
+          s.add(r, E::P, cm * w.eps[P]);
+          if (nb_unknown) s.add(r, nb_entry, cm * w.eps[nb_cell]);
+        }
       };
       if (i + 1 < nx)
-        face(+1.0, w.u[w.fx(i + 1, j)], w.d_u[w.fx(i + 1, j)], dx, true, E::E, w.c(i + 1, j),
-             false);
+        face(+1.0, w.u[w.fx(i + 1, j)], w.d_u[w.fx(i + 1, j)], w.m_u[w.fx(i + 1, j)], inv_dx,
+             true, E::E, w.c(i + 1, j), false);
       if (i > 0)
-        face(-1.0, w.u[w.fx(i, j)], w.d_u[w.fx(i, j)], dx, true, E::W, w.c(i - 1, j), true);
-      // Top face: the ghost pressure 2 p_out - p_P moves by -dp_P, doubling the response.
-      face(+1.0, w.v[w.fy(i, j + 1)], (j + 1 < ny ? 1.0 : 2.0) * w.d_v[w.fy(i, j + 1)], dy,
-           j + 1 < ny, E::N, w.c(i, j + 1), false);
+        face(-1.0, w.u[w.fx(i, j)], w.d_u[w.fx(i, j)], w.m_u[w.fx(i, j)], inv_dx, true, E::W,
+             w.c(i - 1, j), true);
+      // Top face: the ghost pressure 2 p_out - p_P moves by -dp_P, doubling the response; its
+      // ghost density is that of p_out, fixed.
+      face(+1.0, w.v[w.fy(i, j + 1)], (j + 1 < ny ? 1.0 : 2.0) * w.d_v[w.fy(i, j + 1)],
+           w.m_v[w.fy(i, j + 1)], inv_dy, j + 1 < ny, E::N, w.c(i, j + 1), false);
       if (j > 0)
-        face(-1.0, w.v[w.fy(i, j)], w.d_v[w.fy(i, j)], dy, true, E::S, w.c(i, j - 1), true);
+        face(-1.0, w.v[w.fy(i, j)], w.d_v[w.fy(i, j)], w.m_v[w.fy(i, j)], inv_dy, true, E::S,
+             w.c(i, j - 1), true);
       else
-        s.add(r, E::P, -inlet[i] * beta / dy);  // inflow density from the local pressure
+        s.add(r, E::P, -inlet[i] * beta * inv_dy);  // inflow density from the local pressure
+    }
+}
+
+double MacDiscretisation::stability_number(double ap, double ap_viscous, double er_old_face,
+                                           double k) const {
+  // Max-norm bound of the explicit update er_f^{n+1} u^{n+1} (1 + dt k / er_f^{n+1}) =
+  // (er_f^n - dt a_P) u_P^n + dt sum a_nb u_nb^n: with the face's mass balance (sum a_nb = a_P -
+  // net outflow), the coefficients' absolute sum stays below the left side's factor while
+  // dt a_P <= er_f^n + dt k / 2. The Laplacian diagonal is scaled by 4/3, the compressional-mode
+  // eigenvalue of the full stress (the lagged -2/3 div u and transpose terms, also explicit).
+  return dt * (ap + ap_viscous / 3.0) / (er_old_face + 0.5 * dt * k);
+}
+
+double MacDiscretisation::explicit_momentum() {
+  MacDiscretisation& w = *this;
+  // The state at t: mass eps_old rho_g(p^n), void fraction eps_old, velocities and inflow of t.
+  std::copy(w.er_old.begin(), w.er_old.end(), w.er.begin());
+  std::swap(w.eps, w.eps_old);
+  for (int i = 0; i < nx; ++i) w.v[w.fy(i, 0)] = w.v_old[w.fy(i, 0)];
+  update_fluxes();
+  for (int i = 0; i < nx; ++i) w.flux_y[w.fy(i, 0)] = w.er[w.c(i, 0)] * w.v[w.fy(i, 0)];
+  const double worst = std::max(momentum_u<true>(), momentum_v<true>());
+  std::swap(w.eps, w.eps_old);
+  for (int i = 0; i < nx; ++i) w.v[w.fy(i, 0)] = inlet[i] / w.eps[w.c(i, 0)];
+  return worst;
+}
+
+// Multiplications by the inverses of dt, dx, dy: this runs twice per step and divisions were
+// most of its cost.
+void MacDiscretisation::semi_implicit_velocities() {
+  MacDiscretisation& w = *this;
+  const double inv_dt = 1.0 / dt, inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;
+  const double* kx = coupling.k_x;
+  const double* ky = coupling.k_y;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 1; i < nx; ++i) {
+      const int L = w.c(i - 1, j), R = w.c(i, j), f = w.fx(i, j);
+      const double erf = 0.5 * (w.er[L] + w.er[R]);
+      const double epsf = 0.5 * (w.eps[L] + w.eps[R]);
+      const double ia = 1.0 / (erf * inv_dt + (kx != nullptr ? kx[f] : 0.0));
+      w.u[f] = (w.b_u[f] + erf * gx - epsf * (w.p[R] - w.p[L]) * inv_dx) * ia;
+      w.d_u[f] = epsf * ia;
+      w.m_u[f] = (gx - w.u[f] * inv_dt) * ia;
+    }
+  for (int j = 1; j <= ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int B = w.c(i, j - 1), T = w.c(i, j), f = w.fy(i, j);
+      const double p_top = j == ny ? 2.0 * p_out - w.p[B] : w.p[T];
+      const double erf = 0.5 * (w.er[B] + w.er[T]);
+      const double epsf = 0.5 * (w.eps[B] + w.eps[T]);
+      const double ia = 1.0 / (erf * inv_dt + (ky != nullptr ? ky[f] : 0.0));
+      w.v[f] = (w.b_v[f] + erf * gy - epsf * (p_top - w.p[B]) * inv_dy) * ia;
+      w.d_v[f] = epsf * ia;
+      w.m_v[f] = (gy - w.v[f] * inv_dt) * ia;
+    }
+}
+
+void MacDiscretisation::apply_pressure_change(const double* dp) {
+  MacDiscretisation& w = *this;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      double& pc = w.p[w.c(i, j)];
+      pc += dp[w.cell_unknown(i, j)];
+      if (!(pc > 0.0) || !std::isfinite(pc)) throw StepFailure{"non-positive pressure"};
     }
 }
 

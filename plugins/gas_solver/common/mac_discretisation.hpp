@@ -95,6 +95,22 @@ class MacDiscretisation {
   void assemble_pressure();
   // p += dp and the SIMPLEC velocity response; throws StepFailure on a non-positive pressure.
   void apply_pressure_correction(const Eigen::VectorXd& dp);
+
+  // The semi-implicit momentum scheme (PHYSICS.md 1.9 item 1, docs/gas.md): convection and
+  // viscous stress explicit at t, pressure, drag and gravity at t + dt, so that every face
+  // velocity is a pointwise function of the pressure.
+  // explicit_momentum(), once per step right after begin_step(): b_u, b_v = the known part of
+  // each unknown face's momentum equation, (eps rho_g)_f^n u^n / dt + s + A^n (the operator of
+  // assemble_u/v() applied to the state at t); returns the largest stability number of the
+  // explicit terms (stability_number()), which must not exceed 1.
+  double explicit_momentum();
+  // u, v on the unknown faces from b_u, b_v and the current p and er (requires update_mass()),
+  // u_f = (b_f + er_f g - eps_f dp/dx) / (er_f / dt + k_f), and for assemble_pressure() their
+  // exact response: d_u, d_v = eps_f / (er_f / dt + k_f) to the pressure difference and m_u, m_v
+  // to the face mass er_f.
+  void semi_implicit_velocities();
+  // p += dp (interior cells, index cell_unknown); throws StepFailure on a non-positive pressure.
+  void apply_pressure_change(const double* dp);
   // The working state as the fields at t + dt, ghost layers included (docs/gas.md).
   void write_back(hsdpm_gas_fields& fields) const;
 
@@ -121,11 +137,23 @@ class MacDiscretisation {
   // Faces, ABI layout.
   std::vector<double> u, v, u_old, v_old, d_u, d_v, flux_x, flux_y;
   std::vector<double> residual;  // interior cells, index i + j nx
+  std::vector<double> b_u, b_v;  // explicit part of the face momentum [N m^-3], ABI face layout
+  // du_f / d(eps rho_g)_f of the semi-implicit velocities (0 unless semi_implicit_velocities()
+  // ran): with it the pressure matrix is the exact Newton matrix of that scheme.
+  std::vector<double> m_u, m_v;
   StencilSystem mom_u, mom_v, pressure;
 
  private:
+  template <bool kExplicit>
+  double momentum_u();
+  template <bool kExplicit>
+  double momentum_v();
+  // dt (a_P + a_P,viscous / 3) / ((eps rho_g)_f^n + dt k / 2): a_P the diagonal of the face's
+  // spatial operator (donor-cell outflow plus viscous), see the .cpp.
+  double stability_number(double ap, double ap_viscous, double er_old_face, double k) const;
+  double inv_dx_ = 0, inv_dy_ = 0;
   double div_at(int i, int j) const {
-    return (u[fx(i + 1, j)] - u[fx(i, j)]) / dx + (v[fy(i, j + 1)] - v[fy(i, j)]) / dy;
+    return (u[fx(i + 1, j)] - u[fx(i, j)]) * inv_dx_ + (v[fy(i, j + 1)] - v[fy(i, j)]) * inv_dy_;
   }
 };
 

@@ -35,6 +35,10 @@ class LinearSolver {
     jacobi_solver_.setTolerance(tolerance);
     jacobi_solver_.setMaxIterations(max_iterations);
   }
+  void set_tolerance(double tolerance) {
+    iterative_.setTolerance(tolerance);
+    jacobi_solver_.setTolerance(tolerance);
+  }
   // Solves A x = b starting from x; returns the iterations used (1 for the direct solver).
   int solve(const SpMat& a, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
     if (direct_) {
@@ -84,6 +88,7 @@ class StencilBicgstab {
     tolerance_ = tolerance;
     max_iterations_ = max_iterations;
   }
+  void set_tolerance(double tolerance) { tolerance_ = tolerance; }
   // Solves A x = rhs from the guess x; returns the iterations; throws StepFailure on failure.
   int solve(const gas_common::StencilSystem& sys, Eigen::VectorXd& x) {
     const int n = sys.size();
@@ -148,26 +153,69 @@ class StencilBicgstab {
           const int c = sys.column(r, static_cast<S::Entry>(k));
           col_[5 * r + k] = c < 0 ? r : c;
         }
+      row_length_ = 0;
+      for (int r = 0; r < n && row_length_ == 0; ++r)
+        if (col_[5 * r + S::S] != r) row_length_ = r - col_[5 * r + S::S];
+      bool natural = row_length_ > 0 && n % row_length_ == 0;
+      for (int r = 0; r < n && natural; ++r) {
+        const int* cr = &col_[5 * r];
+        const int i = r % row_length_;
+        natural = (cr[S::W] == r || (i > 0 && cr[S::W] == r - 1)) &&
+                  (cr[S::E] == r || (i + 1 < row_length_ && cr[S::E] == r + 1)) &&
+                  (cr[S::S] == r || cr[S::S] == r - row_length_) &&
+                  (cr[S::N] == r || cr[S::N] == r + row_length_);
+      }
+      if (!natural) row_length_ = 0;
       a_.resize(5 * static_cast<size_t>(n));
       a_scaled_.resize(5 * static_cast<size_t>(n));
       d_.resize(n);
     }
     for (int r = 0; r < n; ++r)
       for (int k = 0; k < 5; ++k) a_[5 * r + k] = sys.entry(r, static_cast<S::Entry>(k));
-    for (int r = 0; r < n; ++r) {
+    // MILU(0): the fill that ILU(0) drops (row r's NW and SE entries, from eliminating W and S)
+    // is lumped into the diagonal, so that M has A's row sums. On the pressure matrix (a
+    // diffusion operator plus the compressible storage) this halved the BiCGSTAB iterations
+    // against plain ILU(0) at 15 x 25 and 39 x 60 and cut them by 3.6 at 100 x 200
+    // (docs/performance.md). inv_d_ keeps a division off the triangular solves' chains.
+    inv_d_.resize(n);
+    auto factor = [&](int r) {
       double d = a_[5 * r + S::P];
       const int w = col_[5 * r + S::W], s = col_[5 * r + S::S];
-      if (w != r) d -= a_[5 * r + S::W] * a_[5 * w + S::E] / d_[w];
-      if (s != r) d -= a_[5 * r + S::S] * a_[5 * s + S::N] / d_[s];
+      if (w != r) d -= a_[5 * r + S::W] * (a_[5 * w + S::E] + a_[5 * w + S::N]) * inv_d_[w];
+      if (s != r) d -= a_[5 * r + S::S] * (a_[5 * s + S::N] + a_[5 * s + S::E]) * inv_d_[s];
       if (!(std::fabs(d) > 0.0) || !std::isfinite(d)) throw StepFailure{"ILU(0) breakdown"};
       d_[r] = d;
-    }
-    // The triangular solves carry a dependency from row to row; multiplying by 1/d instead of
-    // dividing keeps a division's latency off that chain.
-    inv_d_.resize(n);
-    for (int r = 0; r < n; ++r) inv_d_[r] = 1.0 / d_[r];
+      inv_d_[r] = 1.0 / d;
+    };
+    sweep(n, true, factor);
     for (int r = 0; r < n; ++r)
       for (int k = 1; k < 5; ++k) a_scaled_[5 * r + k] = a_[5 * r + k] * inv_d_[r];
+  }
+  // Calls fn(r) for every row in an order that respects the dependencies of a forward (on W and
+  // S) or backward (on E and N) triangular sweep. A natural-order sweep is one long dependency
+  // chain, latency bound; a band of kBand grid rows swept as a wavefront (cell (i, j0 + m) at step
+  // t = i + m) keeps kBand independent rows in flight. Each row's arithmetic is unchanged, so the
+  // result is bitwise that of the natural order.
+  template <class F>
+  void sweep(int n, bool forward, F&& fn) const {
+    const int len = row_length_;
+    if (len <= 0) {
+      if (forward)
+        for (int r = 0; r < n; ++r) fn(r);
+      else
+        for (int r = n - 1; r >= 0; --r) fn(r);
+      return;
+    }
+    constexpr int kBand = 8;
+    const int rows = n / len;
+    for (int band = 0; band < rows; band += kBand) {
+      const int kk = std::min(kBand, rows - band);
+      for (int t = 0; t < len + kk - 1; ++t)
+        for (int m = std::max(0, t - (len - 1)), m_end = std::min(kk - 1, t); m <= m_end; ++m) {
+          if (forward) fn((band + m) * len + (t - m));
+          else fn((rows - 1 - band - m) * len + (len - 1 - (t - m)));
+        }
+    }
   }
   void multiply(const Eigen::VectorXd& in, Eigen::VectorXd& out) const {
     const int n = static_cast<int>(d_.size());
@@ -178,24 +226,30 @@ class StencilBicgstab {
       out[r] = a[0] * in[c[0]] + a[1] * in[c[1]] + a[2] * in[c[2]] + a[3] * in[c[3]] +
                a[4] * in[c[4]];
   }
+  // The triangular solves of M = (D + L) D^-1 (D + U), in sweep() order.
   void precondition(const Eigen::VectorXd& b, Eigen::VectorXd& out) const {
     using S = gas_common::StencilSystem;
     const int n = static_cast<int>(d_.size());
     out.setZero(n);
     const double* as = a_scaled_.data();
     const int* c = col_.data();
-    for (int r = 0; r < n; ++r)
-      out[r] = b[r] * inv_d_[r] - as[5 * r + S::W] * out[c[5 * r + S::W]] -
-               as[5 * r + S::S] * out[c[5 * r + S::S]];
-    // Backward: a missing E or N neighbour has column r and coefficient 0; out[r] is finite.
-    for (int r = n - 1; r >= 0; --r)
-      out[r] -= as[5 * r + S::E] * out[c[5 * r + S::E]] + as[5 * r + S::N] * out[c[5 * r + S::N]];
+    const double* bi = b.data();
+    double* o = out.data();
+    sweep(n, true, [&](int r) {
+      o[r] = bi[r] * inv_d_[r] - as[5 * r + S::W] * o[c[5 * r + S::W]] -
+             as[5 * r + S::S] * o[c[5 * r + S::S]];
+    });
+    // A missing E or N neighbour has column r and coefficient 0; o[r] is finite.
+    sweep(n, false, [&](int r) {
+      o[r] -= as[5 * r + S::E] * o[c[5 * r + S::E]] + as[5 * r + S::N] * o[c[5 * r + S::N]];
+    });
   }
 
   double tolerance_ = 1e-12;
   int max_iterations_ = 500;
   std::vector<double> a_, a_scaled_, d_, inv_d_;  // a_scaled_: off-diagonals / d of the row
   std::vector<int> col_;
+  int row_length_ = 0;  // L of the natural grid ordering (W = r - 1, S = r - L), 0: not one
   Eigen::VectorXd r_, r0_, p_, v_, s_, t_, phat_, shat_;
 };
 
@@ -205,7 +259,10 @@ struct ImplicitPressure::Workspace {
   gas_common::MacDiscretisation disc;
   LinearSolver lin_u, lin_v, lin_p;
   StencilBicgstab ilu_u, ilu_v, ilu_p;
-  bool ilu_momentum = false, ilu_pressure = false;
+  bool ilu_momentum = false, ilu_pressure = false, semi_implicit = true;
+  // Anderson history and iterates, sized in setup() so that a step allocates nothing.
+  Eigen::MatrixXd hist_f, hist_g;
+  Eigen::VectorXd g_prev, f_prev, x_now, g_now, f_now;
 };
 
 ImplicitPressure::ImplicitPressure(const sdk::json& params) {
@@ -228,6 +285,11 @@ ImplicitPressure::ImplicitPressure(const sdk::json& params) {
                "max_linear_iterations", "an integer in [1, 100000]",
                settings_.max_linear_iterations);
   settings_.convection = gas_common::choice_param(params, "convection", {"upwind", "van_leer"});
+  settings_.momentum_scheme =
+      gas_common::choice_param(params, "momentum_scheme", {"semi_implicit", "implicit"});
+  settings_.stability_limit = sdk::number(params, "stability_limit");
+  sdk::require(settings_.stability_limit > 0.0 && settings_.stability_limit <= 1.0,
+               "stability_limit", "in (0, 1]", settings_.stability_limit);
   settings_.anderson_depth = gas_common::integer_param(params, "anderson_depth");
   sdk::require(settings_.anderson_depth >= 0 && settings_.anderson_depth <= 20, "anderson_depth",
                "an integer in [0, 20]", settings_.anderson_depth);
@@ -250,6 +312,11 @@ void ImplicitPressure::setup(const hsdpm_gas_grid& grid) {
   for (auto* s : {&w.ilu_u, &w.ilu_v})
     s->configure(settings_.linear_tolerance, settings_.max_linear_iterations);
   w.ilu_p.configure(settings_.pressure_tolerance, settings_.max_linear_iterations);
+  w.semi_implicit = settings_.momentum_scheme == "semi_implicit";
+  const int n_p = w.disc.n_p(), depth = std::max(settings_.anderson_depth, 1);
+  w.hist_f.setZero(n_p, depth);
+  w.hist_g.setZero(n_p, depth);
+  for (auto* v : {&w.g_prev, &w.f_prev, &w.x_now, &w.g_now, &w.f_now}) v->setZero(n_p);
   ws_ = std::move(ws);
 }
 
@@ -295,11 +362,10 @@ hsdpm_status ImplicitPressure::advance(double /*t*/, double dt, const hsdpm_gas_
   // Anderson acceleration of the fixed point p -> G(p) (one predictor + correction cycle) over
   // the last `depth` iterates: it restores fast convergence where the SIMPLEC velocity response
   // is poor (viscous-dominated steps, mu dt / (rho dx^2) > 1) and is inert when the corrections
-  // already converge quadratically.
-  const int depth = settings_.anderson_depth;
-  const int n_p = nx * ny;
-  Eigen::MatrixXd hist_f(n_p, std::max(depth, 1)), hist_g(n_p, std::max(depth, 1));
-  Eigen::VectorXd g_prev(n_p), f_prev(n_p), x_now(n_p), g_now(n_p), f_now(n_p);
+  // already converge quadratically. The semi-implicit scheme does not use it: there the velocity
+  // response of the Newton matrix is exact (up to the pressure dependence of the face mass), so
+  // the iterations converge quadratically by themselves.
+  const int depth = ws.semi_implicit ? 0 : settings_.anderson_depth;
   int n_hist = 0, head = 0;
   auto gather_p = [&](Eigen::VectorXd& out) {
     for (int j = 0; j < ny; ++j)
@@ -308,34 +374,58 @@ hsdpm_status ImplicitPressure::advance(double /*t*/, double dt, const hsdpm_gas_
   double res = 0.0;
   int it = 0;
   try {
+    if (ws.semi_implicit) {
+      const double stability = w.explicit_momentum();
+      if (!(stability <= settings_.stability_limit)) throw StepFailure{"explicit terms unstable"};
+    }
     for (;; ++it) {
       update_mass();
-      update_fluxes();
-      solve_u();
-      solve_v();
+      if (ws.semi_implicit) {
+        w.semi_implicit_velocities();
+      } else {
+        update_fluxes();
+        solve_u();
+        solve_v();
+      }
       update_fluxes();
       res = mass_residual();
       if (res < settings_.tolerance) break;
       if (!std::isfinite(res) || it >= settings_.max_iterations) throw StepFailure{"no convergence"};
-      if (depth > 0) gather_p(x_now);
+      if (ws.semi_implicit) {
+        // Inexact Newton: the correction only has to bring the mass residual below a tenth of
+        // the tolerance (the Newton matrix is exact, so the new residual is about the linear
+        // solve's relative residual times res, plus a term quadratic in res), never looser than
+        // 1e-2 and never tighter than pressure_tolerance.
+        const double eta = std::max(settings_.pressure_tolerance,
+                                    std::min(1e-2, 0.1 * settings_.tolerance / res));
+        ws.ilu_p.set_tolerance(eta);
+        ws.lin_p.set_tolerance(eta);
+        w.assemble_pressure();
+        auto& s = w.pressure;
+        linear_iterations += static_cast<uint32_t>(
+            ws.ilu_pressure ? ws.ilu_p.solve(s, s.x) : ws.lin_p.solve(s.matrix(), s.rhs, s.x));
+        w.apply_pressure_change(s.x.data());
+        continue;
+      }
+      if (depth > 0) gather_p(ws.x_now);
       correct_pressure();
       if (depth > 0) {
-        gather_p(g_now);
-        f_now = g_now - x_now;
+        gather_p(ws.g_now);
+        ws.f_now = ws.g_now - ws.x_now;
         if (it > 0) {
-          hist_f.col(head) = f_now - f_prev;
-          hist_g.col(head) = g_now - g_prev;
+          ws.hist_f.col(head) = ws.f_now - ws.f_prev;
+          ws.hist_g.col(head) = ws.g_now - ws.g_prev;
           head = (head + 1) % depth;
           n_hist = std::min(n_hist + 1, depth);
-          const Eigen::MatrixXd df = hist_f.leftCols(n_hist), dg = hist_g.leftCols(n_hist);
-          const Eigen::VectorXd gamma = df.colPivHouseholderQr().solve(f_now);
-          const Eigen::VectorXd mixed = g_now - dg * gamma;
+          const Eigen::MatrixXd df = ws.hist_f.leftCols(n_hist), dg = ws.hist_g.leftCols(n_hist);
+          const Eigen::VectorXd gamma = df.colPivHouseholderQr().solve(ws.f_now);
+          const Eigen::VectorXd mixed = ws.g_now - dg * gamma;
           if (mixed.allFinite() && mixed.minCoeff() > 0.0)
             for (int j = 0; j < ny; ++j)
               for (int i = 0; i < nx; ++i) w.p[w.c(i, j)] = mixed[w.cell_unknown(i, j)];
         }
-        f_prev = f_now;
-        g_prev = g_now;
+        ws.f_prev = ws.f_now;
+        ws.g_prev = ws.g_now;
       }
     }
   } catch (const StepFailure&) {

@@ -1,7 +1,7 @@
 // plugins/gas_solver/implicit_pressure/implicit_pressure.hpp - the default gas solver: the
 // volume-averaged, compressible, isothermal gas equations (PHYSICS.md 1.7) on the core's MAC grid,
-// first-order implicit (backward Euler) in time, solved by Newton-type pressure-correction
-// iterations (ICE / SIMPLEC family, PHYSICS.md 1.9). docs/gas.md describes the discretisation.
+// first order in time, solved by Newton-type pressure-correction iterations (ICE / SIMPLEC
+// family, PHYSICS.md 1.9). docs/gas.md describes the discretisation.
 //
 //   d(eps rho_g)/dt + div(eps rho_g u) = 0
 //   d(eps rho_g u)/dt + div(eps rho_g u u) = -eps grad p - (k u - s) + div(eps tau_g) + eps rho_g g
@@ -9,11 +9,15 @@
 // with eps [-], rho_g [kg m^-3], u interstitial [m s^-1], p [Pa], k [kg m^-3 s^-1], s [N m^-3],
 // tau_g the Newtonian viscous stress of eps mu_g (lambda_g = 0) [Pa], g [m s^-2].
 //
-// Each step: (1) momentum predictor for u and v with the current pressure, drag k implicit and
-// donor-cell convection with lagged mass fluxes (Picard); (2) the cell mass residual D_c; (3) if
-// max |D_c| dt / (eps rho_g)_c >= tolerance, a linearised (Newton) equation for the pressure change
-// on the 5-point stencil, then update p, rho_g and the face velocities, and repeat. A step that does
-// not converge within max_iterations restores the fields of time t and returns
+// momentum_scheme "semi_implicit" (default, PHYSICS.md 1.9 item 1): convection and viscous stress
+// explicit at t (stability checked each step), pressure, drag and gravity at t + dt, so each face
+// velocity is a pointwise function of the pressure; each iteration is (1) the face velocities
+// from the current pressure, (2) the cell mass residual D_c, (3) if max |D_c| dt /
+// (eps rho_g)_c >= tolerance, the exact Newton equation for the pressure change on the 5-point
+// stencil, solved inexactly, and repeat. "implicit": backward Euler for all terms; step (1) is a
+// momentum predictor solve with lagged mass fluxes (Picard) and step (3) uses the SIMPLEC
+// velocity response, Anderson-accelerated. A step that does not converge within max_iterations,
+// or whose explicit terms are unstable, leaves the fields of time t and returns
 // HSDPM_W_RETRY_SMALLER.
 #pragma once
 
@@ -26,7 +30,7 @@ namespace hsdpm::gas_implicit {
 
 // Settings read from the parameters (schema below).
 struct Settings {
-  double tolerance = 1e-8;          // relative cell mass residual [-]
+  double tolerance = 1e-6;          // relative cell mass residual [-]
   int max_iterations = 50;          // pressure corrections per step
   std::string linear_solver = "auto";
   std::string momentum_solver = "bicgstab_jacobi";
@@ -35,6 +39,8 @@ struct Settings {
   int max_linear_iterations = 500;
   std::string convection = "upwind";
   int anderson_depth = 5;           // 0: plain pressure-correction iterations
+  std::string momentum_scheme = "semi_implicit";
+  double stability_limit = 1.0;     // largest stability number of the explicit terms [-]
 };
 
 class ImplicitPressure : public sdk::GasSolver {
@@ -52,8 +58,8 @@ class ImplicitPressure : public sdk::GasSolver {
   "type": "object",
   "properties": {
     "tolerance": {
-      "type": "number", "default": 1e-8, "exclusiveMinimum": 0, "maximum": 0.01, "x-units": "1",
-      "description": "convergence criterion: max over cells of |mass residual| dt / (eps rho_g), the relative mass error a step may leave in any cell"
+      "type": "number", "default": 1e-6, "exclusiveMinimum": 0, "maximum": 0.01, "x-units": "1",
+      "description": "convergence criterion: max over cells of |mass residual| dt / (eps rho_g), the relative mass error a step may leave in any cell (about tolerance * p of pressure error: 0.1 Pa at 1e-6 and 1 atm; gas-only hydrostatics and mass-balance studies want 1e-10 .. 1e-12)"
     },
     "max_iterations": {
       "type": "integer", "default": 50, "minimum": 1, "maximum": 10000, "x-units": "1",
@@ -61,19 +67,19 @@ class ImplicitPressure : public sdk::GasSolver {
     },
     "linear_solver": {
       "type": "string", "default": "auto", "enum": ["auto", "sparse_lu", "bicgstab_ilut", "bicgstab_ilu0"],
-      "description": "sparse linear solver for the pressure system: sparse_lu (direct, Eigen SparseLU), bicgstab_ilut (Eigen BiCGSTAB with an IncompleteLUT preconditioner), bicgstab_ilu0 (BiCGSTAB with an ILU(0) preconditioner written on the 5-point stencil, no allocation per solve) or auto (sparse_lu up to 20000 cells, bicgstab_ilut above)"
+      "description": "sparse linear solver for the pressure system: sparse_lu (direct, Eigen SparseLU), bicgstab_ilut (Eigen BiCGSTAB with an IncompleteLUT preconditioner), bicgstab_ilu0 (BiCGSTAB with a modified ILU(0) preconditioner, MILU, written on the 5-point stencil, no allocation per solve) or auto (= bicgstab_ilu0)"
     },
     "momentum_solver": {
       "type": "string", "default": "bicgstab_jacobi", "enum": ["bicgstab_jacobi", "bicgstab_ilu0", "as_pressure"],
-      "description": "linear solver of the two momentum systems: bicgstab_jacobi (Eigen BiCGSTAB with a diagonal preconditioner; the momentum systems are diagonally dominant at fluidized-bed time steps, and this is 2.5 to 4.4 times faster per step than SparseLU at 39 x 60 and 15 x 25), bicgstab_ilu0 (the stencil BiCGSTAB with ILU(0) of linear_solver bicgstab_ilu0) or as_pressure (the linear_solver of the pressure system)"
+      "description": "implicit scheme only: linear solver of the two momentum systems: bicgstab_jacobi (Eigen BiCGSTAB with a diagonal preconditioner; the momentum systems are diagonally dominant at fluidized-bed time steps, and this is 2.5 to 4.4 times faster per step than SparseLU at 39 x 60 and 15 x 25), bicgstab_ilu0 (the stencil BiCGSTAB with MILU(0) of linear_solver bicgstab_ilu0) or as_pressure (the linear_solver of the pressure system)"
     },
     "linear_tolerance": {
       "type": "number", "default": 1e-12, "exclusiveMinimum": 0, "maximum": 0.1, "x-units": "1",
-      "description": "relative residual to which the iterative solvers (bicgstab_jacobi, bicgstab_ilu0, bicgstab_ilut) solve the momentum systems (unused by sparse_lu); the momentum equations are not re-checked after the solve, so this stays tight"
+      "description": "implicit scheme only: relative residual to which the iterative solvers (bicgstab_jacobi, bicgstab_ilu0, bicgstab_ilut) solve the momentum systems (unused by sparse_lu); the momentum equations are not re-checked after the solve, so this stays tight"
     },
     "pressure_tolerance": {
       "type": "number", "default": 1e-6, "exclusiveMinimum": 0, "maximum": 0.5, "x-units": "1",
-      "description": "relative residual to which the iterative solvers (bicgstab_ilu0, bicgstab_ilut) solve the pressure-correction system of each iteration (unused by sparse_lu). The step is accepted on the mass residual of the corrected state, so an inexact correction costs at most extra iterations, never accuracy. Looser is faster (1e-2: about 1.5 to 2 times at 15 x 25 and 39 x 60) but the ILU(0) sweep order is not mirror symmetric, so a symmetric set-up drifts from symmetry by about 1e-5 of this tolerance in m/s per step (4e-7 m/s at 1e-2, 6e-11 m/s at 1e-6)"
+      "description": "relative residual to which the iterative solvers (bicgstab_ilu0, bicgstab_ilut) solve the pressure-correction system of each iteration (unused by sparse_lu). implicit: every solve goes to this tolerance. semi_implicit (inexact Newton): each solve goes to max(pressure_tolerance, min(1e-2, 0.1 tolerance / r)), r the current mass residual, i.e. only as far as the step's tolerance needs; this is then a floor. The step is accepted on the mass residual of the corrected state, so an inexact correction costs at most extra iterations, never accuracy; but the ILU sweep order is not mirror symmetric, so a symmetric set-up keeps its symmetry only to about the accepted residual (docs/gas.md)"
     },
     "max_linear_iterations": {
       "type": "integer", "default": 500, "minimum": 1, "maximum": 100000, "x-units": "1",
@@ -81,7 +87,15 @@ class ImplicitPressure : public sdk::GasSolver {
     },
     "anderson_depth": {
       "type": "integer", "default": 5, "minimum": 0, "maximum": 20, "x-units": "1",
-      "description": "number of previous pressure iterates combined by Anderson acceleration of the pressure-correction iterations; 0 switches it off"
+      "description": "implicit scheme only: number of previous pressure iterates combined by Anderson acceleration of the pressure-correction iterations; 0 switches it off"
+    },
+    "momentum_scheme": {
+      "type": "string", "default": "semi_implicit", "enum": ["semi_implicit", "implicit"],
+      "description": "time discretisation of the momentum equations: semi_implicit (PHYSICS.md 1.9 item 1: convection and viscous stress explicit at t, pressure, drag and gravity at t + dt; each face velocity is then a pointwise function of the pressure and an iteration is one pressure solve; a step whose explicit terms exceed stability_limit is refused with HSDPM_W_RETRY_SMALLER) or implicit (backward Euler for all terms, a momentum predictor solve per iteration; no stability limit, for viscous-dominated or large steps; the equations kinsol solves)"
+    },
+    "stability_limit": {
+      "type": "number", "default": 1, "exclusiveMinimum": 0, "maximum": 1, "x-units": "1",
+      "description": "semi_implicit only: largest allowed stability number of the explicit terms on any face, dt (a_conv + 4/3 a_visc) / ((eps rho_g)_f + dt k_f / 2), in one dimension the gas Courant number |u| dt / dx plus 8/3 mu dt / (rho_g dx^2) when there is no drag; 1 is the stability bound, smaller values refuse steps earlier (for accuracy)"
     },
     "convection": {
       "type": "string", "default": "upwind", "enum": ["upwind", "van_leer"],
