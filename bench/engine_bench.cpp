@@ -40,6 +40,7 @@ void report(benchmark::State& state, const hsdpm::EngineCounters& before, const 
   state.counters["cpu_collisions_per_s"] = collisions / cpu;
   state.counters["cpu_ns_per_collision"] = 1e9 * cpu / collisions;
   state.counters["rebuilds_per_step"] = static_cast<double>(after.neighbor_rebuilds - before.neighbor_rebuilds) / steps;
+  state.counters["repeats_per_step"] = static_cast<double>(after.steps_repeated - before.steps_repeated) / steps;
   state.counters["predictions_per_collision"] =
       static_cast<double>(after.events_scheduled - before.events_scheduled) / std::max(collisions, 1.0);
   state.counters["tc_fraction"] =

@@ -3,8 +3,10 @@
 // the collision time agrees with a brute-force root search, an elastic frictionless gas conserves
 // energy and momentum over a million collisions and relaxes to the 2D Maxwell-Boltzmann speed
 // distribution, and pairs across a periodic side collide; the engine's internal (spatially sorted)
-// order of the particles is invisible to the caller, and velocities the caller changes between
-// steps are used. The poured bed is in test_engine_pour.cpp.
+// order of the particles is invisible to the caller, velocities and spins the caller changes
+// between steps are used, and spins, collision clocks and counts come back to the caller; a step
+// stopped by the guard leaves the particles untouched, and one whose speeds outrun the neighbour
+// lists is done again and counted once. The poured bed is in test_engine_pour.cpp.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +14,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "hsdpm/collisions/engine.hpp"
@@ -299,4 +302,95 @@ TEST(Engine, VelocitiesChangedBetweenStepsAreUsed) {
   EXPECT_DOUBLE_EQ(s.p.v[0][1], 0.0);
   EXPECT_NEAR(s.p.r[0][0], 0.04 - 2.0 * (0.04 - 0.028), 1e-12);
   EXPECT_NEAR(s.p.r[0][1], 0.10 - 2.0 * 0.028, 1e-12);
+}
+
+TEST(Engine, SpinsClocksAndCountsAreWrittenBackAndSpinsSetBetweenStepsAreUsed) {
+  // The engine keeps spins, collision clocks and counts in its own order during a step and writes
+  // back only the particles that collided. A 4 mm sphere bounces off the left wall head-on (no
+  // spin: no friction impulse) while a second one stays untouched; then the caller gives it a
+  // spin of 100 rad/s and sends it back. With wang_mason (beta0 = 0) and mu = 0.3 the contact
+  // sticks (tangential impulse 2/7 m R w0 = 0.057 m, below mu (1 + e) m v_n = 0.57 m), so the
+  // contact point's slip -R w0 ends at zero: w = 2/7 w0 and v_y = 2/7 R w0 (I = 2/5 m R^2).
+  // 1e-12 relative: a few roundings of numbers of order one.
+  Bed s(0.15, 0.5, "wang_mason", {{"restitution", 0.9}, {"friction", 0.3}});
+  s.add(0.012, 0.2, -2.0, 0.0, 0.004);
+  s.add(0.10, 0.2, 0.0, 0.0, 0.004);
+  auto& engine = s.start();
+  engine.advance(0.01);  // wall contact at 5 ms, then 1.8 m/s: centre at 0.002 + 0.009
+  EXPECT_EQ(s.p.collisions[0], 1u);
+  EXPECT_DOUBLE_EQ(s.p.t_last_collision[0], 0.005);
+  EXPECT_EQ(s.p.w[0][0], 0.0);
+  EXPECT_EQ(s.p.collisions[1], 0u);
+  EXPECT_EQ(s.p.t_last_collision[1], -std::numeric_limits<double>::infinity());
+  EXPECT_NEAR(s.p.r[0][0], 0.011, 1e-12);
+
+  const double w0 = 100.0, radius = 0.002;
+  s.p.v[0][0] = -1.0;
+  s.p.w[0][0] = w0;
+  s.p.w[0][1] = -7.0;  // spins of particles that do not collide are the caller's too
+  engine.advance(0.01);  // contact after 9 ms
+  EXPECT_EQ(s.p.collisions[0], 2u);
+  EXPECT_NEAR(s.p.t_last_collision[0], 0.019, 1e-15);
+  EXPECT_NEAR(s.p.w[0][0] / (2.0 / 7.0 * w0), 1.0, 1e-12);
+  EXPECT_NEAR(s.p.v[1][0] / (2.0 / 7.0 * radius * w0), 1.0, 1e-12);
+  EXPECT_NEAR(s.p.v[0][0], 0.9, 1e-12);
+  EXPECT_EQ(s.p.w[0][1], -7.0);
+  EXPECT_EQ(s.p.collisions[1], 0u);
+  EXPECT_EQ(engine.counters().collisions_particle_wall, 2u);
+  EXPECT_EQ(s.p.t_local[0], 0.0);
+}
+
+TEST(Engine, AStepStoppedByTheGuardLeavesTheParticlesAsTheStepFoundThem) {
+  // A 4 mm sphere at 10 m/s in the middle of the 0.15 m box hits the right wall after 7.3 ms and
+  // the left one 14.6 ms later: two collisions in a 30 ms step, one more than the guard allows.
+  // The error names the particle, and Particles keeps the state at the start of the step
+  // (nothing is written back from an unfinished step), compared exactly.
+  Bed s(0.15, 0.5, "wang_mason", {{"restitution", 0.9}, {"friction", 0.3}});
+  s.add(0.075, 0.2, 10.0, 0.5, 0.004);
+  s.settings.max_collisions_per_particle_step = 1;
+  auto& engine = s.start();
+  s.p.w[0][0] = 3.0;
+  const Particles before = s.p;
+  try {
+    engine.advance(0.03);
+    FAIL() << "the guard did not stop the step";
+  } catch (const hsdpm::RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("particle 0 collided more than 1 times"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(s.p.r[0][0], before.r[0][0]);
+  EXPECT_EQ(s.p.r[1][0], before.r[1][0]);
+  EXPECT_EQ(s.p.v[0][0], before.v[0][0]);
+  EXPECT_EQ(s.p.v[1][0], before.v[1][0]);
+  EXPECT_EQ(s.p.w[0][0], before.w[0][0]);
+  EXPECT_EQ(s.p.collisions[0], before.collisions[0]);
+  EXPECT_EQ(s.p.t_last_collision[0], before.t_last_collision[0]);
+}
+
+TEST(Engine, AStepThatOutrunsTheListsIsDoneAgainAndCountedOnce) {
+  // The neighbour lists allow each particle to fly at 1.5 x the fastest speed at the start of the
+  // step. An 8 mm sphere at 1 m/s hits a resting 1 mm one (mass ratio 512, e = 1), which leaves
+  // at 2 x 512/513 m/s: beyond the allowance, so the step is done again from its start with a
+  // larger one. The result must be the single collision in closed form (velocities
+  // (mA - mB)/(mA + mB) and 2 mA/(mA + mB) times 1 m/s, contact after 1 ms), counted once, with
+  // no energy lost. 1e-12: a few roundings of numbers of order one.
+  Bed s(0.15, 0.5, "frictionless", kElastic);
+  s.add(0.05, 0.2, 1.0, 0.0, 0.008);
+  s.add(0.05 + 0.0045 + 0.001, 0.2, 0.0, 0.0, 0.001);
+  auto& engine = s.start();
+  const double ratio = s.p.mass[0] / s.p.mass[1];
+  ASSERT_NEAR(ratio, 512.0, 1e-9);
+  const double va = (ratio - 1.0) / (ratio + 1.0), vb = 2.0 * ratio / (ratio + 1.0);
+  const double e0 = s.kinetic();
+  engine.advance(0.01);
+  EXPECT_EQ(engine.counters().steps_repeated, 1u);
+  EXPECT_EQ(engine.counters().steps, 1u);
+  EXPECT_EQ(engine.counters().collisions_particle_particle, 1u);
+  EXPECT_EQ(s.p.collisions[0], 1u);
+  EXPECT_EQ(s.p.collisions[1], 1u);
+  EXPECT_NEAR(s.p.v[0][0], va, 1e-12);
+  EXPECT_NEAR(s.p.v[0][1], vb, 1e-12);
+  EXPECT_NEAR(s.p.r[0][0], 0.051 + va * 0.009, 1e-12);
+  EXPECT_NEAR(s.p.r[0][1], 0.0555 + vb * 0.009, 1e-12);
+  EXPECT_NEAR(engine.counters().energy_dissipated, 0.0, 1e-12 * e0);
+  EXPECT_NEAR(s.kinetic(), e0, 1e-12 * e0);
 }

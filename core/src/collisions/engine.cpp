@@ -110,36 +110,48 @@ struct V2 {
 // each particle's place in the heap known, so that changing, adding or removing one particle's
 // event costs O(log n) (an indexed heap as in Rapaport 1980). The times live in the heap nodes,
 // next to the index, so a sift touches one array; four children per node halve the depth of a
-// binary heap, and the four children of a node share one or two cache lines.
+// binary heap. The nodes are stored so that the four children of a node fill exactly one 64-byte
+// cache line, and the smallest child is chosen without branches (which child wins is what a
+// branch predictor cannot guess); ties go to the first child, as in a sequential scan.
 class EventHeap {
  public:
+  // Room for n particles (a particle is in the heap at most once).
   void reset(uint32_t n) {
     place_.assign(n, kAbsent);
-    heap_.clear();
+    // Node h lives kShift + h nodes after a 64-byte boundary in storage_: the children 4h + 1 ..
+    // 4h + 4 then start at a multiple of 4 nodes (64 bytes) from it.
+    storage_.assign(n + kShift + 4 + kArity, Node{kInf, 0});
+    const uintptr_t at = reinterpret_cast<uintptr_t>(storage_.data());
+    const size_t skip = ((64 - at % 64) % 64) / sizeof(Node);
+    heap_ = storage_.data() + skip + kShift;
+    size_ = 0;
   }
   // Builds the heap from every particle with a finite time.
   void build(const std::vector<double>& time) {
     const uint32_t n = static_cast<uint32_t>(time.size());
-    place_.assign(n, kAbsent);
-    heap_.clear();
+    if (place_.size() != n) reset(n);
+    std::fill(place_.begin(), place_.end(), kAbsent);
+    const uint32_t before = size_;
+    size_ = 0;
     for (uint32_t i = 0; i < n; ++i)
       if (time[i] < kInf) {
-        place_[i] = static_cast<uint32_t>(heap_.size());
-        heap_.push_back({time[i], i});
+        place_[i] = size_;
+        heap_[size_++] = {time[i], i};
       }
-    for (uint32_t h = static_cast<uint32_t>(heap_.size()) / kArity + 1; h-- > 0;)
-      if (h < heap_.size()) down(h);
+    for (uint32_t h = size_; h < before; ++h) heap_[h] = Node{kInf, 0};
+    for (uint32_t h = size_ / kArity + 1; h-- > 0;)
+      if (h < size_) down(h);
   }
-  bool empty() const { return heap_.empty(); }
-  uint32_t top() const { return heap_.front().i; }
-  double top_time() const { return heap_.front().t; }
+  bool empty() const { return size_ == 0; }
+  uint32_t top() const { return heap_[0].i; }
+  double top_time() const { return heap_[0].t; }
   // Particle i's event time is now t (+inf: none).
   void set(uint32_t i, double t) {
     uint32_t h = place_[i];
     if (h == kAbsent) {
       if (!(t < kInf)) return;
-      h = static_cast<uint32_t>(heap_.size());
-      heap_.push_back({t, i});
+      h = size_++;
+      heap_[h] = {t, i};
       place_[i] = h;
       up(h);
       return;
@@ -157,15 +169,17 @@ class EventHeap {
  private:
   static constexpr uint32_t kAbsent = std::numeric_limits<uint32_t>::max();
   static constexpr uint32_t kArity = 4;
+  static constexpr size_t kShift = 3;
   struct Node {
     double t;
     uint32_t i;
   };
+  static_assert(sizeof(Node) == 16, "four nodes per cache line");
   void remove(uint32_t h) {
     place_[heap_[h].i] = kAbsent;
-    const Node last = heap_.back();
-    heap_.pop_back();
-    if (h == heap_.size()) return;
+    const Node last = heap_[--size_];
+    heap_[size_] = Node{kInf, 0};  // beyond the end every slot reads +inf: a child never chosen
+    if (h == size_) return;
     const double old = heap_[h].t;
     heap_[h] = last;
     place_[last.i] = h;
@@ -184,24 +198,44 @@ class EventHeap {
     heap_[h] = node;
     place_[node.i] = h;
   }
+  // Moves the node at h down to its place. Bottom-up (Wegener 1993): the node's place is on the
+  // path of smallest children, after the children smaller than it (a prefix of the path, since
+  // times grow along it). The path is followed to a leaf without comparing against the node,
+  // then the node climbs back over the children that are not smaller than it: the same place as
+  // the usual sift-down (so the same heap, ties included), without the branch at every level
+  // that a node which goes deep makes hard to predict.
   void down(uint32_t h) {
-    const uint32_t n = static_cast<uint32_t>(heap_.size());
+    const uint32_t n = size_;
     const Node node = heap_[h];
+    const uint32_t top = h;
     for (;;) {
       const uint32_t first = kArity * h + 1;
       if (first >= n) break;
-      const uint32_t last = std::min(first + kArity, n);
-      uint32_t m = first;
-      for (uint32_t c = first + 1; c < last; ++c) m = heap_[c].t < heap_[m].t ? c : m;
-      if (!(heap_[m].t < node.t)) break;
+      // Slots past the end hold +inf (reset, remove), so a group is always read whole; the
+      // storage has room for the last group.
+      const Node* c = heap_ + first;
+      const uint32_t m01 = first + (c[1].t < c[0].t);
+      const uint32_t m23 = first + 2 + (c[3].t < c[2].t);
+      const double t01 = c[1].t < c[0].t ? c[1].t : c[0].t;
+      const double t23 = c[3].t < c[2].t ? c[3].t : c[2].t;
+      const uint32_t m = t23 < t01 ? m23 : m01;
       heap_[h] = heap_[m];
       place_[heap_[h].i] = h;
       h = m;
     }
+    while (h > top) {
+      const uint32_t parent = (h - 1) / kArity;
+      if (heap_[parent].t < node.t) break;
+      heap_[h] = heap_[parent];
+      place_[heap_[h].i] = h;
+      h = parent;
+    }
     heap_[h] = node;
     place_[node.i] = h;
   }
-  std::vector<Node> heap_;
+  std::vector<Node> storage_;
+  Node* heap_ = nullptr;
+  uint32_t size_ = 0;
   std::vector<uint32_t> place_;
 };
 
@@ -257,6 +291,26 @@ struct CellList {
     }
     rank.resize(cells);
     for (size_t q = 0; q < cells; ++q) rank[by_rank[q]] = static_cast<uint32_t>(q);
+    forward_start.clear();
+  }
+
+  // By position q: the cells adjacent to the cell at q (itself included) that come at q or later
+  // in the traversal, in the order adjacent() gives them; CSR, computed once per grid, since a
+  // list build visits every cell and most cells hold one or two particles.
+  std::vector<uint32_t> forward_start;
+  std::vector<uint32_t> forward;
+  void ensure_forward(const EngineSettings& s) {
+    if (!forward_start.empty()) return;
+    const size_t cells = total();
+    forward_start.assign(cells + 1, 0);
+    forward.clear();
+    size_t around[9];
+    for (size_t q = 0; q < cells; ++q) {
+      const int count = adjacent(by_rank[q], s, around);
+      for (int m = 0; m < count; ++m)
+        if (rank[around[m]] >= q) forward.push_back(static_cast<uint32_t>(around[m]));
+      forward_start[q + 1] = static_cast<uint32_t>(forward.size());
+    }
   }
 
   // pos(i, k): coordinate k of item i.
@@ -346,19 +400,23 @@ struct CollisionEngine::Impl {
   std::vector<uint32_t> order;
   std::vector<uint32_t> slot_of;
 
-  // The packed copy of what every prediction reads (position, velocity, local time, radius: one
-  // 48-byte record per particle), so that visiting a neighbour touches one cache line instead of
-  // six arrays. Loaded from Particles at the start of a step, written back at its end.
-  struct Hot {
-    double x, y, vx, vy, t, radius;
+  // The packed copy of what every prediction reads (position, velocity, local time, radius) and,
+  // in the same 64-byte record, what a collision changes besides the velocity (spin, time of the
+  // last collision), so that visiting a neighbour touches exactly one cache line and a collision
+  // one line per body plus its Cold record. Loaded from Particles at the start of a step; the
+  // positions and velocities are written back at its end, spins and clocks only for the particles
+  // that collided (nothing else changes them within a step).
+  struct alignas(64) Hot {
+    double x, y, vx, vy, t, radius, w, t_last;
   };
-  static_assert(kDim == 2, "the packed step state is written out for 2D");
+  static_assert(sizeof(Hot) == 64 && kDim == 2 && kSpin == 1, "the packed record is written out for 2D");
   std::vector<Hot> hot;
   std::vector<Hot> hot_scratch;
-  // What a collision reads besides Hot and never changes: one 32-byte record per slot, gathered
-  // from Particles at every list build. Spins, clocks and collision counts stay in Particles.
+  // What a collision reads besides Hot: one 32-byte record per slot, the constants gathered from
+  // Particles at every list build, and the slot's collisions in this step.
   struct Cold {
-    double inv_m, inv_i, mass, pad;
+    double inv_m, inv_i, mass;
+    uint32_t step_collisions, pad;
   };
   std::vector<Cold> cold;
 
@@ -376,8 +434,7 @@ struct CollisionEngine::Impl {
   std::vector<double> event_time;
   std::vector<int32_t> event_partner;
   EventHeap calendar;
-  std::vector<uint32_t> step_collisions;  // per particle, this step
-  std::vector<uint32_t> touched;          // particles with step_collisions > 0
+  std::vector<uint32_t> touched;          // slots with cold[].step_collisions > 0
 
   CellList cells;
 
@@ -399,7 +456,6 @@ struct CollisionEngine::Impl {
     for (uint32_t i = 0; i < n; ++i) order[i] = slot_of[i] = i;
     event_time.assign(n, kInf);
     event_partner.assign(n, kNoPartner);
-    step_collisions.assign(n, 0);
     calendar.reset(n);
     for (int k = 0; k < kDim; ++k)
       if (s.periodic[k] && s.box[k] <= 2.0 * (d_max + skin))
@@ -419,13 +475,13 @@ struct CollisionEngine::Impl {
   }
 
   // Reads the particles into the packed state, in slot order. The loop runs over Particles in its
-  // own order (sequential reads, one scattered 48-byte write per particle).
+  // own order (sequential reads, one scattered 64-byte write per particle).
   void load_hot() {
     const uint32_t n = static_cast<uint32_t>(p.size());
     hot.resize(n);
     const double *x = p.r[0].data(), *y = p.r[1].data(), *vx = p.v[0].data(), *vy = p.v[1].data();
-    const double* radius = p.radius.data();
-    for (uint32_t i = 0; i < n; ++i) hot[slot_of[i]] = {x[i], y[i], vx[i], vy[i], 0.0, radius[i]};
+    const double *radius = p.radius.data(), *w = p.w[0].data(), *t_last = p.t_last_collision.data();
+    for (uint32_t i = 0; i < n; ++i) hot[slot_of[i]] = {x[i], y[i], vx[i], vy[i], 0.0, radius[i], w[i], t_last[i]};
   }
 
   // Moves every particle to the end of the step, wraps periodic positions and writes the packed
@@ -465,6 +521,12 @@ struct CollisionEngine::Impl {
       vy[i] = h.vy;
     }
     std::fill(p.t_local.begin(), p.t_local.end(), 0.0);
+    for (uint32_t i : touched) {
+      const uint32_t o = order[i];
+      p.w[0][o] = hot[i].w;
+      p.t_last_collision[o] = hot[i].t_last;
+      p.collisions[o] += cold[i].step_collisions;
+    }
   }
 
   // Brings particle i's delayed state forward to step time t.
@@ -509,7 +571,7 @@ struct CollisionEngine::Impl {
     for (uint32_t m = 0; m < n; ++m) {
       const uint32_t o = order[m];
       slot_of[o] = m;
-      cold[m] = {p.inv_mass[o], p.inv_inertia[o], p.mass[o], 0.0};
+      cold[m] = {p.inv_mass[o], p.inv_inertia[o], p.mass[o], 0, 0};
     }
 
     // Each pair once, from its lower slot: cells earlier in the traversal hold only lower slots,
@@ -522,12 +584,12 @@ struct CollisionEngine::Impl {
     const V2 box = V2::make(image.box[0], image.box[1]);
     const double skin_now = list_skin;
     size_t len = 0;
-    size_t around[9];
+    cells.ensure_forward(s);
     for (size_t q = 0; q < cells.total(); ++q) {
       const size_t c = cells.by_rank[q];
-      int count = cells.adjacent(c, s, around);
-      count = static_cast<int>(
-          std::remove_if(around, around + count, [&](size_t o) { return cells.rank[o] < q; }) - around);
+      if (cells.cell_start[q] == cells.cell_start[q + 1]) continue;  // empty: nothing to pair
+      const uint32_t* around = cells.forward.data() + cells.forward_start[q];
+      const int count = static_cast<int>(cells.forward_start[q + 1] - cells.forward_start[q]);
       // Every candidate is written and kept only if it is in range (no branch to mispredict), so
       // room for all the candidates of this cell comes first.
       size_t candidates = 0;
@@ -552,7 +614,7 @@ struct CollisionEngine::Impl {
         half_start[i + 1] = static_cast<uint32_t>(len);
       }
     }
-    half_nbr.resize(len);
+    // half_nbr keeps its size (at least len): the next build writes into it without clearing.
     nbr_start.assign(n + 1, 0);
     for (uint32_t i = 0; i < n; ++i) {
       nbr_start[i + 1] += half_start[i + 1] - half_start[i];
@@ -577,10 +639,20 @@ struct CollisionEngine::Impl {
     ++counters.neighbor_rebuilds;
   }
 
+  // The flight allowance of the list test: within a step no particle may fly faster than
+  // kSpeedMargin x the fastest speed at its start (or than `speed_floor`). A collision can raise a
+  // speed (an elastic collision of equal spheres up to sqrt(2) x the faster one, which 1.5
+  // covers); when one does beyond the allowance, the step is abandoned and done again from its
+  // start with the allowance raised (Particles is written only when a step completes, so its
+  // start is still there). So the lists hold every pair that can meet within the step, where the
+  // old test (2 x the fastest speed, no check) only assumed it. No step was repeated in the
+  // benchmarks or the poured bed; 1.25 repeated 0.8 % of the steps of the 2,438 dense disks.
+  static constexpr double kSpeedMargin = 1.5;
+  double speed_limit = 0.0;  // of the current attempt at the step [m/s]
+
   // Rebuilds the lists unless they hold for this step: no particle may have moved more than
-  // skin / 2 since the build by the end of it. Speeds can grow in a collision, hence the factor 2
-  // on the flight bound.
-  void ensure_lists(double dt) {
+  // skin / 2 since the build by the end of it, flying at most speed_limit.
+  void ensure_lists(double dt, double speed_floor) {
     const uint32_t n = static_cast<uint32_t>(p.size());
     double max_v2 = 0.0, max_d2 = 0.0;
     const Hot* h = hot.data();
@@ -594,8 +666,9 @@ struct CollisionEngine::Impl {
     } else {
       for (uint32_t k = 0; k < n; ++k) max_v2 = std::max(max_v2, h[k].vx * h[k].vx + h[k].vy * h[k].vy);
     }
-    const double v_max = std::sqrt(max_v2);
-    if (!lists_valid || std::sqrt(max_d2) + 2.0 * v_max * dt >= 0.5 * list_skin) rebuild_neighbor_lists(dt, v_max);
+    const double v_max = std::max(std::sqrt(max_v2), speed_floor);
+    speed_limit = kSpeedMargin * v_max;
+    if (!lists_valid || std::sqrt(max_d2) + speed_limit * dt >= 0.5 * list_skin) rebuild_neighbor_lists(dt, v_max);
   }
 
   // ---- event prediction ----
@@ -638,9 +711,11 @@ struct CollisionEngine::Impl {
     const double ri = hi.radius;
     const V2 half = V2::make(image.half[0], image.half[1]), neg_half = V2::splat(0.0) - half;
     const V2 box = V2::make(image.box[0], image.box[1]);
-    // The horizon shrinks to the earliest event found so far: a later pair can only replace it
-    // if its gap can close sooner.
-    double bound = kGapBound * (dt - t);
+    // The horizon stays the rest of the step. Shrinking it to the earliest event found so far
+    // rejects a few more pairs, but makes every test wait for the previous pair's square root
+    // and division; in a bed at rest almost every neighbour passes anyway (measured with
+    // callgrind on the dense-disk benchmark: fewer instructions and mispredictions without it).
+    const double bound = kGapBound * (dt - t);
     const Hot* h = hot.data();
     for (uint32_t a = nbr_start[i]; a < nbr_start[i + 1]; ++a) {
       const uint32_t j = nbr[a];
@@ -661,7 +736,6 @@ struct CollisionEngine::Impl {
       if (when < best) {
         best = when;
         partner = static_cast<int32_t>(j);
-        bound = std::min(bound, kGapBound * s_meet);
       }
     }
     earliest_wall(i, t, skip < 0 && skip != kNoPartner ? -skip - 1 : kNoWall, &best, &partner);
@@ -695,69 +769,52 @@ struct CollisionEngine::Impl {
 
   // ---- collisions ----
 
-  // A collision reads slot i's records from several arrays, some in Particles' order; asking for
-  // all of them at once lets the cache misses of a large system overlap instead of queueing.
+  // A collision reads slot i's records from three arrays; asking for all of them at once lets the
+  // cache misses of a large system overlap instead of queueing.
   void prefetch_collision(uint32_t i) const {
 #if defined(__GNUC__)
-    const uint32_t o = order[i];
-    __builtin_prefetch(&cold[i]);
-    __builtin_prefetch(&p.w[0][o], 1);
-    __builtin_prefetch(&p.t_last_collision[o], 1);
-    __builtin_prefetch(&p.collisions[o], 1);
-    __builtin_prefetch(&step_collisions[i], 1);
+    __builtin_prefetch(&hot[i], 1);
+    __builtin_prefetch(&cold[i], 1);
     __builtin_prefetch(nbr.data() + nbr_start[i]);  // the list may be empty: no operator[]
 #else
     (void)i;
 #endif
   }
 
-  // Slot i's body; what only collisions need (masses, spins, clocks) is read from Particles.
+  // Slot i's body.
   hsdpm_collision_body body(uint32_t i, double t_abs) const {
-    const uint32_t o = order[i];
     hsdpm_collision_body b{};
     b.inv_m = cold[i].inv_m;
     b.inv_i = cold[i].inv_i;
     b.radius = hot[i].radius;
     b.v[0] = hot[i].vx;
     b.v[1] = hot[i].vy;
-    if (kSpin == 1) {
-      b.w[2] = p.w[0][o];
-    } else {
-      for (int k = 0; k < kSpin; ++k) b.w[k] = p.w[k][o];
-    }
-    b.since_last = t_abs - p.t_last_collision[o];
+    b.w[2] = hot[i].w;
+    b.since_last = t_abs - hot[i].t_last;
     return b;
   }
 
   double kinetic_energy(uint32_t i) const {
-    const uint32_t o = order[i];
-    double w2 = 0.0;
     const double v2 = hot[i].vx * hot[i].vx + hot[i].vy * hot[i].vy;
-    for (int k = 0; k < kSpin; ++k) w2 += p.w[k][o] * p.w[k][o];
+    const double w2 = hot[i].w * hot[i].w;
     return 0.5 * cold[i].mass * v2 + 0.5 * w2 / cold[i].inv_i;
   }
 
   // Applies impulse J (on a; -J on b) at the contact with normal n (from b to a).
   void apply_impulse(uint32_t i, double sign, const double* n, const double* J) {
-    const uint32_t o = order[i];
     const double inv_m = cold[i].inv_m, scale = -cold[i].inv_i * hot[i].radius;
     hot[i].vx += sign * inv_m * J[0];
     hot[i].vy += sign * inv_m * J[1];
     // dw = inv_I (-R n) x (sign J); the same sign for both bodies since n and J flip together.
     const double cross[3] = {n[1] * J[2] - n[2] * J[1], n[2] * J[0] - n[0] * J[2], n[0] * J[1] - n[1] * J[0]};
-    if (kSpin == 1) {
-      p.w[0][o] += scale * cross[2];
-    } else {
-      for (int k = 0; k < kSpin; ++k) p.w[k][o] += scale * cross[k];
-    }
+    hot[i].w += scale * cross[2];
   }
 
   void count_collision(uint32_t i, double t_abs) {
-    const uint32_t o = order[i];
-    p.t_last_collision[o] = t_abs;
-    ++p.collisions[o];
-    if (step_collisions[i]++ == 0) touched.push_back(i);
-    if (step_collisions[i] > s.max_collisions_per_particle_step) {
+    hot[i].t_last = t_abs;
+    if (cold[i].step_collisions++ == 0) touched.push_back(i);
+    if (cold[i].step_collisions > s.max_collisions_per_particle_step) {
+      const uint32_t o = order[i];
       std::ostringstream msg;
       msg << "particle " << o << " collided more than " << s.max_collisions_per_particle_step
           << " times in the step ending at t = " << t_abs
@@ -865,17 +922,11 @@ struct CollisionEngine::Impl {
     counters.events_scheduled += n;
   }
 
-  void advance(double dt, double t0) {
-    if (p.size() != order.size())
-      throw RunError("collision engine: the number of particles changed from " + std::to_string(order.size()) +
-                     " to " + std::to_string(p.size()) + " after the engine was created");
-    if (p.size() == 0) {  // nothing to move (and no largest diameter to size the cells by)
-      ++counters.steps;
-      return;
-    }
-    load_hot();
-    ensure_lists(dt);
-    sweep(dt);
+  // Processes this step's collisions in time order. Returns 0, or the speed of a particle that
+  // a collision made faster than the flight allowance (the step must then be done again).
+  double collisions_in_order(double dt, double t0) {
+    const double limit2 = speed_limit * speed_limit;
+    const auto speed2 = [&](uint32_t i) { return hot[i].vx * hot[i].vx + hot[i].vy * hot[i].vy; };
     while (!calendar.empty()) {
       const double t = calendar.top_time();
       if (t > dt) break;
@@ -884,13 +935,44 @@ struct CollisionEngine::Impl {
       prefetch_collision(a);
       if (b >= 0) prefetch_collision(static_cast<uint32_t>(b));
       collide(a, b, t, t0 + t);
+      const double fastest = std::max(speed2(a), b >= 0 ? speed2(static_cast<uint32_t>(b)) : 0.0);
+      if (fastest > limit2) return std::sqrt(fastest);
       predict_after_collision(a, b, t, dt);
+    }
+    return 0.0;
+  }
+
+  void advance(double dt, double t0) {
+    if (p.size() != order.size())
+      throw RunError("collision engine: the number of particles changed from " + std::to_string(order.size()) +
+                     " to " + std::to_string(p.size()) + " after the engine was created");
+    if (p.size() == 0) {  // nothing to move (and no largest diameter to size the cells by)
+      ++counters.steps;
+      return;
+    }
+    const EngineCounters at_start = counters;
+    double speed_floor = 0.0;
+    for (;;) {
+      // An abandoned attempt (or a step the guard stopped) leaves its counts behind; Particles
+      // never saw them.
+      for (uint32_t i : touched) cold[i].step_collisions = 0;
+      touched.clear();
+      load_hot();
+      ensure_lists(dt, speed_floor);
+      sweep(dt);
+      const double too_fast = collisions_in_order(dt, t0);
+      if (too_fast == 0.0) break;
+      const uint64_t rebuilds = counters.neighbor_rebuilds;
+      counters = at_start;
+      counters.neighbor_rebuilds = rebuilds;
+      ++counters.steps_repeated;
+      speed_floor = too_fast;
     }
     finish_step(dt);
     uint64_t most = 0;
     for (uint32_t i : touched) {
-      most = std::max<uint64_t>(most, step_collisions[i]);
-      step_collisions[i] = 0;
+      most = std::max<uint64_t>(most, cold[i].step_collisions);
+      cold[i].step_collisions = 0;
     }
     touched.clear();
     counters.max_collisions_per_particle_step = std::max(counters.max_collisions_per_particle_step, most);

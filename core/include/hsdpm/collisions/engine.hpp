@@ -37,6 +37,9 @@ struct EngineCounters {
   uint64_t events_stale = 0;             // predictions voided because the partner collided first
   uint64_t neighbor_rebuilds = 0;
   uint64_t steps = 0;
+  uint64_t steps_repeated = 0;           // steps done again because a collision made a particle
+                                         // faster than the neighbour lists allowed for
+
   uint64_t max_collisions_per_particle_step = 0;  // the largest seen in any one step
   double energy_dissipated = 0.0;        // kinetic energy lost in collisions [J]
   std::array<double, kDim> wall_impulse{};  // momentum the walls gave the particles [kg m s^-1]
