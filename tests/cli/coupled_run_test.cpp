@@ -151,6 +151,11 @@ TEST_F(CoupledRunTest, SigintWhileSettling) {
   const fs::path out = out_dir();
   json c = tiny_bed(1.0);
   c["initialization"]["settle"]["duration"] = 100.0;
+  // The signal must find the run still settling: with the default contact_duration of 1e-5 s this
+  // 60-particle bed at rest traps one particle in a round-off gap after 0.21 s (over 10,000 elastic
+  // collisions in a step, which stops the run; docs/engine.md), possibly before the signal comes.
+  // 1e-4 s, the upper end of the documented range, keeps it settling.
+  c["collisions"]["contact_duration"] = 1e-4;
   const std::string case_file = write_case(c).string();
   const auto run = cli_test::run_and_signal(case_file, out, dir_, out / "case.resolved.json", SIGINT,
                                             std::chrono::milliseconds(300));

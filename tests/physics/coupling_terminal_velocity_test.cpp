@@ -26,6 +26,9 @@ double terminal_slip(const Case& k) {
   c["gas"]["molar_mass"] = hsdpm::test::molar_mass_for(1.2);
   c["particles"]["density"] = k.rho_p;
   c["time"]["step"] = 1e-3;  // the particle's drag relaxation time v_t / (2 g) is ~0.3-0.8 s
+  // At dt = 1e-3 s the default mass tolerance (1e-6 per cell and step) lets the 25 m column's gas
+  // velocity drift by ~2e-3 of the slip over 0.5 s; the steadiness check below needs it tighter.
+  c["gas"]["solver"]["params"]["tolerance"] = 1e-8;
   hsdpm::test::CoupledFixture fixture(c, hsdpm::test::particles_at({{0.05, 22.0}}, k.d, k.rho_p), "terminal");
   auto& s = fixture.system();
   // The gas starts in plug flow at the inflow velocity (over a hydrostatic pressure): a column at

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -42,10 +43,13 @@ class Instance {
 };
 
 // An error buffer owned by the caller, as the ABI asks.
+// Only the first byte is cleared: a plugin writes a NUL-terminated message within the capacity
+// (ABI), and zeroing all 1024 bytes on every collision call was 6% of a bed at rest's instructions.
 struct ErrorBuffer {
-  char text[1024] = {0};
+  char text[1024];
   hsdpm_error err{text, sizeof(text), 0};
-  std::string message() const { return std::string(text); }
+  ErrorBuffer() { text[0] = '\0'; }
+  std::string message() const { return std::string(text, strnlen(text, sizeof(text))); }
 };
 
 class DragLaw {
