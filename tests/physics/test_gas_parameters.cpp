@@ -98,16 +98,22 @@ TEST(GasParameters, BadCallsAreRefusedByTheHeaderChecks) {
   EXPECT_EQ(solver.advance(gc, 0.0, 1e-4), HSDPM_OK) << solver.last_message();
 }
 
-// A step from rest in which a 20 m/s jet switches on into a dense bed: one pressure correction
-// cannot reach the default 1e-6 residual (the Newton matrix of the semi-implicit scheme is exact,
-// but the terms quadratic in the pressure change, density times velocity change, are not small
-// for a step that moves this much gas), so the step is refused and the fields are left at t.
-TEST(GasParameters, NonConvergenceAsksForASmallerStepAndLeavesFieldsUnchanged) {
+// A step from rest in which a 20 m/s jet switches on into a dense bed (eps 0.45, stiff drag).
+GasCase violent_jet_into_bed() {
   GasCase gc(8, 12, 0.08, 0.12);
   gc.set_eps(0.45);
   for (int i = 0; i < gc.nx(); ++i) gc.inlet_v[i] = (i == 3 || i == 4) ? 20.0 : 0.5;
   for (auto& k : gc.k_y) k = 1e4;
   for (auto& k : gc.k_x) k = 1e4;
+  return gc;
+}
+
+// A step from rest in which a 20 m/s jet switches on into a dense bed: one pressure correction
+// cannot reach the default 1e-6 residual (the Newton matrix of the semi-implicit scheme is exact,
+// but the terms quadratic in the pressure change, density times velocity change, are not small
+// for a step that moves this much gas), so the step is refused and the fields are left at t.
+TEST(GasParameters, NonConvergenceAsksForASmallerStepAndLeavesFieldsUnchanged) {
+  GasCase gc = violent_jet_into_bed();
   const GasCase before = gc;
   GasSolverHandle solver(model(), hsdpm::test::params_with(model(), {{"max_iterations", 1}}));
   ASSERT_EQ(solver.setup(gc), HSDPM_OK);
@@ -197,11 +203,7 @@ TEST(GasParametersKinsol, BadParametersAreRefusedWithAMessage) {
 // The violent step of the implicit_pressure test above: one Newton iteration cannot reach the
 // tolerance, so the step is refused with the fields at t; the default limit converges.
 TEST(GasParametersKinsol, NonConvergenceAsksForASmallerStepAndLeavesFieldsUnchanged) {
-  GasCase gc(8, 12, 0.08, 0.12);
-  gc.set_eps(0.45);
-  for (int i = 0; i < gc.nx(); ++i) gc.inlet_v[i] = (i == 3 || i == 4) ? 20.0 : 0.5;
-  for (auto& k : gc.k_y) k = 1e4;
-  for (auto& k : gc.k_x) k = 1e4;
+  GasCase gc = violent_jet_into_bed();
   const GasCase before = gc;
   GasSolverHandle solver(kinsol(), hsdpm::test::params_with(kinsol(), {{"max_iterations", 1}}));
   ASSERT_EQ(solver.setup(gc), HSDPM_OK);

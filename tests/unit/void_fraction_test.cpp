@@ -29,13 +29,19 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Area of the part of a disc of radius r beyond a chord at distance b from the centre (0 <= b <= r).
 double segment(double r, double b) { return r * r * std::acos(b / r) - b * std::sqrt(r * r - b * b); }
 
-// Sum over every interior cell of the area VoidFraction gives the cell, for one particle.
-double area_over_cells(const GasGrid& grid, double x, double y, double d) {
+// One particle of diameter d at (x, y).
+Particles one_particle(double x, double y, double d) {
   Particles p;
   p.resize(1);
   p.set_size(0, d, 2500.0);
   p.r[0][0] = x;
   p.r[1][0] = y;
+  return p;
+}
+
+// Sum over every interior cell of the area VoidFraction gives the cell, for one particle.
+double area_over_cells(const GasGrid& grid, double x, double y, double d) {
+  const Particles p = one_particle(x, y, d);
   VoidFraction vf(grid, VoidFractionModel::hoomans, 0.01);
   std::vector<double> eps(grid.n_cells(), 0.0);
   vf.compute(p, eps);
@@ -110,11 +116,7 @@ TEST(VoidFraction, CellSharesAreTheExactOverlaps) {
     const double d = 0.001 + 0.024 * rng.uniform();
     const double r = 0.5 * d;
     const double x = r + (0.06 - d) * rng.uniform(), y = r + (0.1 - d) * rng.uniform();
-    Particles p;
-    p.resize(1);
-    p.set_size(0, d, 2500.0);
-    p.r[0][0] = x;
-    p.r[1][0] = y;
+    const Particles p = one_particle(x, y, d);
     VoidFraction vf(grid, VoidFractionModel::hoomans, 0.01);
     std::vector<double> eps(grid.n_cells(), 0.0);
     vf.compute(p, eps);
@@ -144,11 +146,7 @@ TEST(VoidFraction, HoomansConversion) {
 TEST(VoidFraction, CellValuesModelsClipAndGhosts) {
   const double d = 0.004, depth = 0.004;
   const GasGrid grid(3, 2, 0.03, 0.02, depth);
-  Particles p;
-  p.resize(1);
-  p.set_size(0, d, 2500.0);
-  p.r[0][0] = 0.015;
-  p.r[1][0] = 0.005;
+  Particles p = one_particle(0.015, 0.005, d);
   std::vector<double> eps(grid.n_cells(), -1.0);
   const double area_fraction = kPi * d * d / 4 / (0.01 * 0.01);
   VoidFraction hoomans(grid, VoidFractionModel::hoomans, 0.2);

@@ -189,17 +189,15 @@ void ParticleCoupling::drag_and_sources(const Particles& particles, const VoidFr
 
 void ParticleCoupling::two_fluid_sources(const Particles& particles, const VoidFraction& void_fraction,
                                          gas::GasFields& fields) {
-  // Volume-weighted particle velocity per cell (each particle in the cell of its centre).
+  // Volume-weighted particle velocity per cell (each particle in the cell of its centre, as
+  // compute_stencils found it).
   const int nx = static_cast<int>(grid_.nx()), ny = static_cast<int>(grid_.ny());
-  const double dx = grid_.dx(), dy = grid_.dy(), x0 = grid_.x0(), y0 = grid_.y0();
   std::fill(cell_vol_.begin(), cell_vol_.end(), 0.0);
   std::fill(cell_vx_.begin(), cell_vx_.end(), 0.0);
   std::fill(cell_vy_.begin(), cell_vy_.end(), 0.0);
   std::fill(cell_beta_.begin(), cell_beta_.end(), 0.0);
   for (size_t a = 0; a < particles.size(); ++a) {
-    const int i = std::clamp(static_cast<int>(std::floor((particles.r[0][a] - x0) / dx)), 0, nx - 1);
-    const int j = std::clamp(static_cast<int>(std::floor((particles.r[1][a] - y0) / dy)), 0, ny - 1);
-    const size_t c = grid_.c(i, j);
+    const size_t c = cell_p_[a];
     const double d = particles.d[a];
     const double v = kPi * d * d * d / 6.0;
     cell_vol_[c] += v;

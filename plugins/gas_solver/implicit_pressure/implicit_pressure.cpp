@@ -350,12 +350,12 @@ hsdpm_status ImplicitPressure::advance(double /*t*/, double dt, const hsdpm_gas_
                                                                : ws.lin_v.solve(s.matrix(), s.rhs, s.x));
     w.store_v(s.x);
   };
-  auto correct_pressure = [&]() {
+  // The Newton system of the pressure, solved into w.pressure.x.
+  auto solve_pressure = [&]() {
     w.assemble_pressure();
     auto& s = w.pressure;
     linear_iterations += static_cast<uint32_t>(ws.ilu_pressure ? ws.ilu_p.solve(s, s.x)
                                                                : ws.lin_p.solve(s.matrix(), s.rhs, s.x));
-    w.apply_pressure_correction(s.x);
   };
 
   // --- The outer (Newton / pressure-correction) iterations.
@@ -400,15 +400,13 @@ hsdpm_status ImplicitPressure::advance(double /*t*/, double dt, const hsdpm_gas_
                                     std::min(1e-2, 0.1 * settings_.tolerance / res));
         ws.ilu_p.set_tolerance(eta);
         ws.lin_p.set_tolerance(eta);
-        w.assemble_pressure();
-        auto& s = w.pressure;
-        linear_iterations += static_cast<uint32_t>(
-            ws.ilu_pressure ? ws.ilu_p.solve(s, s.x) : ws.lin_p.solve(s.matrix(), s.rhs, s.x));
-        w.apply_pressure_change(s.x.data());
+        solve_pressure();
+        w.apply_pressure_change(w.pressure.x.data());
         continue;
       }
       if (depth > 0) gather_p(ws.x_now);
-      correct_pressure();
+      solve_pressure();
+      w.apply_pressure_correction(w.pressure.x);
       if (depth > 0) {
         gather_p(ws.g_now);
         ws.f_now = ws.g_now - ws.x_now;
