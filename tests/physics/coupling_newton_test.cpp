@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 #include <vector>
 
 #include "coupled_case.hpp"
@@ -106,7 +107,8 @@ TEST(CouplingIntegration, SemiImplicitIsStableForStiffDrag) {
   }
 }
 
-// The interpolation weights: every particle's weights add up to 1 on each staggered grid, and a
+// The interpolation weights: every particle's weights lie in [0, 1], fall only on nodes the solver
+// carries and add up to 1 on each staggered grid, and a
 // gas velocity linear in x and y is reproduced exactly (to round-off) at particles whose four
 // nodes are all carried by the solver (away from the boundary strips, where the missing node's
 // weight moves to its neighbour: constant extrapolation, exact for a field constant there).
@@ -135,19 +137,42 @@ TEST(CouplingWeights, SumToOneAndReproduceLinearFields) {
   s.update_void_fraction();
   s.drag_and_sources();
   s.kick(1e-9);
-  int interior = 0;
+  // The nodes the solver carries (coupling.hpp): weight may land only on them.
+  const int nx = static_cast<int>(g.nx()), ny = static_cast<int>(g.ny());
+  std::set<uint32_t> carried_x, carried_y, carried_c;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 1; i < nx; ++i) carried_x.insert(static_cast<uint32_t>(g.fx(i, j)));
+  for (int j = 1; j <= ny; ++j)
+    for (int i = 0; i < nx; ++i) carried_y.insert(static_cast<uint32_t>(g.fy(i, j)));
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) carried_c.insert(static_cast<uint32_t>(g.c(i, j)));
+  int interior = 0, in_strips = 0;
   for (size_t a = 0; a < s.particles().size(); ++a) {
-    for (const auto* st : {&s.coupling().x_faces(), &s.coupling().y_faces(), &s.coupling().cells()}) {
+    const std::pair<const hsdpm::coupling::Stencils*, const std::set<uint32_t>*> stencils[] = {
+        {&s.coupling().x_faces(), &carried_x}, {&s.coupling().y_faces(), &carried_y},
+        {&s.coupling().cells(), &carried_c}};
+    for (const auto& [st, carried] : stencils) {
       double sum = 0.0;
-      for (int q = 0; q < 4; ++q) sum += st->weight[4 * a + q];
+      for (int q = 0; q < 4; ++q) {
+        sum += st->weight[4 * a + q];
+        // Interpolation, never extrapolation: in the strips the missing node's weight moves over.
+        EXPECT_GE(st->weight[4 * a + q], 0.0) << "particle " << a;
+        EXPECT_LE(st->weight[4 * a + q], 1.0) << "particle " << a;
+        if (st->weight[4 * a + q] != 0.0)
+          EXPECT_TRUE(carried->count(st->index[4 * a + q])) << "particle " << a << ": weight on a node the solver does not carry";
+      }
       EXPECT_NEAR(sum, 1.0, 1e-15);
     }
     const double x = s.particles().r[0][a], y = s.particles().r[1][a];
     const bool inner = x > g.dx() && x < g.width() - g.dx() && y > g.dy() && y < g.height() - g.dy();
-    if (!inner) continue;
+    if (!inner) {
+      ++in_strips;
+      continue;
+    }
     ++interior;
     EXPECT_NEAR(s.coupling().gas_velocity()[0][a], ux(x, y), 1e-14) << "particle " << a;
     EXPECT_NEAR(s.coupling().gas_velocity()[1][a], vy(x, y), 1e-14) << "particle " << a;
   }
   EXPECT_GT(interior, 10);
+  EXPECT_GT(in_strips, 3);
 }
