@@ -110,7 +110,7 @@ TEST_F(RunTest, GranularRunWritesEnergyAndSummary) {
   for (const char* key : {"status", "simulated_time", "steps", "wall_seconds", "collisions",
                           "collisions_per_second", "collisions_particle_particle", "collisions_particle_wall",
                           "events_per_second", "tc_fraction", "max_collisions_per_particle_step",
-                          "neighbor_rebuilds", "particles", "hsdpm_version"})
+                          "neighbor_rebuilds", "steps_repeated", "particles", "hsdpm_version"})
     EXPECT_TRUE(s.contains(key)) << key << " missing in " << s.dump();
   EXPECT_EQ(s["status"], "completed");
   EXPECT_NEAR(s["simulated_time"].get<double>(), 0.05, 1e-12);

@@ -76,6 +76,7 @@ nlohmann::json engine_summary(const CollisionEngine& engine, double engine_secon
       {"tc_fraction", collisions > 0 ? static_cast<double>(c.tc_elastic) / static_cast<double>(collisions) : 0.0},
       {"max_collisions_per_particle_step", c.max_collisions_per_particle_step},
       {"neighbor_rebuilds", c.neighbor_rebuilds},
+      {"steps_repeated", c.steps_repeated},
       {"energy_dissipated", c.energy_dissipated},
   };
 }
