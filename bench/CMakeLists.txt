@@ -16,3 +16,9 @@ add_executable(bench_gas gas_bench.cpp)
 target_link_libraries(bench_gas PRIVATE hsdpm_core benchmark::benchmark benchmark::benchmark_main)
 target_compile_definitions(bench_gas PRIVATE HSDPM_BENCH_PLUGIN_DIR="${HSDPM_PLUGIN_BUILD_DIR}")
 add_dependencies(bench_gas ${hsdpm_all_plugins})
+
+# Per-particle work of the coupled step (issue 5): void fraction, drag step, kick.
+add_executable(bench_coupling coupling_bench.cpp)
+target_link_libraries(bench_coupling PRIVATE hsdpm_core benchmark::benchmark benchmark::benchmark_main)
+target_compile_definitions(bench_coupling PRIVATE HSDPM_BENCH_PLUGIN_DIR="${HSDPM_PLUGIN_BUILD_DIR}")
+add_dependencies(bench_coupling ${hsdpm_all_plugins})

@@ -154,12 +154,14 @@ TEST(CouplingWeights, SumToOneAndReproduceLinearFields) {
     for (const auto& [st, carried] : stencils) {
       double sum = 0.0;
       for (int q = 0; q < 4; ++q) {
-        sum += st->weight[4 * a + q];
+        const auto node = st->node(a, q);
+        sum += node.weight;
         // Interpolation, never extrapolation: in the strips the missing node's weight moves over.
-        EXPECT_GE(st->weight[4 * a + q], 0.0) << "particle " << a;
-        EXPECT_LE(st->weight[4 * a + q], 1.0) << "particle " << a;
-        if (st->weight[4 * a + q] != 0.0)
-          EXPECT_TRUE(carried->count(st->index[4 * a + q])) << "particle " << a << ": weight on a node the solver does not carry";
+        EXPECT_GE(node.weight, 0.0) << "particle " << a;
+        EXPECT_LE(node.weight, 1.0) << "particle " << a;
+        if (node.weight != 0.0) {
+          EXPECT_TRUE(carried->count(node.index)) << "particle " << a << ": weight on a node the solver does not carry";
+        }
       }
       EXPECT_NEAR(sum, 1.0, 1e-15);
     }

@@ -12,14 +12,14 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Linear weights along one direction for nodes at k = lo .. hi (lo <= hi), the position s given in
-// node units: the two nodes around s and the weight t of the upper one. Outside [lo, hi] all the
-// weight goes to the end node (constant extrapolation); with lo == hi both nodes are that node.
-// Branch-free (min/max and a truncation: s is clamped to lo >= 0 first, so truncation is the
-// floor), which keeps the per-particle loop free of mispredictions at the walls.
+// The linear stencil along one direction for nodes at k = lo .. hi (lo <= hi), the position s given
+// in node units: the node k at or below s and the fraction t towards k + 1. Outside [lo, hi] all
+// the weight goes to the end node (constant extrapolation: k = lo, t = 0 or k = hi - 1, t = 1);
+// with lo == hi, t = 0. Branch-free (min/max and a truncation: s is clamped to lo >= 0 first, so
+// truncation is the floor), which keeps the per-particle loop free of mispredictions at the walls.
 struct Linear {
-  int k0, k1;
-  double w0, w1;
+  int k;
+  double t;
 };
 
 inline Linear linear(double s, int lo, int hi) {
@@ -28,30 +28,31 @@ inline Linear linear(double s, int lo, int hi) {
   int k = static_cast<int>(s);
   k = k < hi - 1 ? k : hi - 1;
   k = k > lo ? k : lo;
-  const int k1 = k + 1 < hi ? k + 1 : hi;
-  const double t = s - static_cast<double>(k);
-  return {k, k1, 1.0 - t, t};
+  return {k, s - static_cast<double>(k)};
 }
 
-// Node (i, j) of a staggered array is at offset + i + j * stride (GasGrid::fx, fy, c). Raw
-// pointers and strides held in registers: stores to the uint32_t index array could otherwise
-// alias GasGrid's uint32_t sizes and force a reload per index.
-inline void fill(uint32_t* idx, double* w, const Linear& lx, const Linear& ly, int offset, int stride) {
-  const int b0 = offset + ly.k0 * stride, b1 = offset + ly.k1 * stride;
-  idx[0] = static_cast<uint32_t>(b0 + lx.k0);
-  idx[1] = static_cast<uint32_t>(b0 + lx.k1);
-  idx[2] = static_cast<uint32_t>(b1 + lx.k0);
-  idx[3] = static_cast<uint32_t>(b1 + lx.k1);
-  w[0] = lx.w0 * ly.w0;
-  w[1] = lx.w1 * ly.w0;
-  w[2] = lx.w0 * ly.w1;
-  w[3] = lx.w1 * ly.w1;
+// Node (i, j) of a staggered array is at offset + i + j * stride (GasGrid::fx, fy, c).
+inline void set(Stencils& s, size_t a, const Linear& lx, const Linear& ly, int offset, int stride) {
+  s.base[a] = static_cast<uint32_t>(offset + lx.k + ly.k * stride);
+  s.tx[a] = lx.t;
+  s.ty[a] = ly.t;
 }
 
-inline double gather(const Stencils& s, size_t a, const double* field) {
-  const uint32_t* idx = &s.index[4 * a];
-  const double* w = &s.weight[4 * a];
-  return w[0] * field[idx[0]] + w[1] * field[idx[1]] + w[2] * field[idx[2]] + w[3] * field[idx[3]];
+// The four nodes and weights of particle a, for one or more gathers (and the scatter) with them.
+struct Nodes {
+  uint32_t i[4];
+  double w[4];
+};
+
+inline Nodes nodes(const Stencils& s, size_t a) {
+  const uint32_t b = s.base[a];
+  const double tx = s.tx[a], lo = s.gain * (1.0 - s.ty[a]), hi = s.gain * s.ty[a];
+  return {{b, b + s.step_x, b + s.step_y, b + s.step_x + s.step_y},
+          {lo * (1.0 - tx), lo * tx, hi * (1.0 - tx), hi * tx}};
+}
+
+inline double gather(const Nodes& n, const double* field) {
+  return n.w[0] * field[n.i[0]] + n.w[1] * field[n.i[1]] + n.w[2] * field[n.i[2]] + n.w[3] * field[n.i[3]];
 }
 
 std::string choice_error(const char* key, const std::string& got, const char* allowed) {
@@ -85,7 +86,7 @@ ParticleCoupling::ParticleCoupling(const gas::GasGrid& grid, const CouplingSetti
   cell_p_.assign(n, 0);
   grad_x_.assign(grid.n_xfaces(), 0.0);
   grad_y_.assign(grid.n_yfaces(), 0.0);
-  for (auto* a : {&rho_p_, &mu_p_, &eps_p_, &slip_, &sauter_p_, &phi_p_, &k_p_}) a->assign(n, 0.0);
+  for (auto* a : {&rho_p_, &mu_p_, &eps_p_, &slip_, &sauter_p_, &k_p_}) a->assign(n, 0.0);
   std::fill(mu_p_.begin(), mu_p_.end(), mu_g);
   for (int k = 0; k < 2; ++k) {
     u_p_[k].assign(n, 0.0);
@@ -106,27 +107,29 @@ void ParticleCoupling::compute_stencils(const Particles& particles) {
   const double dx = 1.0 / grid_.dx(), dy = 1.0 / grid_.dy(), x0 = grid_.x0(), y0 = grid_.y0();
   // fx(i, j) = (nx + 1) + i + j (nx + 1), fy(i, j) = 1 + i + j (nx + 2), c(i, j) = (nx + 3) + i + j (nx + 2).
   const int rx = nx + 1, rc = nx + 2;
-  uint32_t *ix = sx_.index.data(), *iy = sy_.index.data(), *ic = sc_.index.data();
-  double *wx = sx_.weight.data(), *wy = sy_.weight.data(), *wc = sc_.weight.data();
   uint32_t* cell = cell_p_.data();
   const double *px = particles.r[0].data(), *py = particles.r[1].data();
   const size_t n = particles.size();
-  // With nx = 1 no x-face carries an unknown: u = 0 and no x coupling (weights 0, indices valid).
+  // With nx = 1 no x-face carries an unknown: u = 0 and no x coupling (gain 0, indices valid).
   const int x_face_hi = std::max(nx - 1, 1);
+  sx_.step_x = x_face_hi > 1 ? 1u : 0u;
+  sx_.step_y = ny > 1 ? static_cast<uint32_t>(rx) : 0u;
+  sx_.gain = nx < 2 ? 0.0 : 1.0;
+  sy_.step_x = sc_.step_x = nx > 1 ? 1u : 0u;
+  sy_.step_y = sc_.step_y = ny > 1 ? static_cast<uint32_t>(rc) : 0u;
   for (size_t a = 0; a < n; ++a) {
     const double sx = (px[a] - x0) * dx, sy = (py[a] - y0) * dy;
     const Linear x_face = linear(sx, 1, x_face_hi), x_centre = linear(sx - 0.5, 0, nx - 1);
     const Linear y_face = linear(sy, 1, ny), y_centre = linear(sy - 0.5, 0, ny - 1);
-    fill(ix + 4 * a, wx + 4 * a, x_face, y_centre, rx, rx);
-    fill(iy + 4 * a, wy + 4 * a, x_centre, y_face, 1, rc);
-    fill(ic + 4 * a, wc + 4 * a, x_centre, y_centre, rc + 1, rc);
+    set(sx_, a, x_face, y_centre, rx, rx);
+    set(sy_, a, x_centre, y_face, 1, rc);
+    set(sc_, a, x_centre, y_centre, rc + 1, rc);
     // The cell of the centre, for the per-cell Sauter diameter.
     double ci = sx > 0.0 ? sx : 0.0, cj = sy > 0.0 ? sy : 0.0;
     ci = ci < nx - 1 ? ci : nx - 1;
     cj = cj < ny - 1 ? cj : ny - 1;
     cell[a] = static_cast<uint32_t>(rc + 1 + static_cast<int>(ci) + static_cast<int>(cj) * rc);
   }
-  if (nx < 2) std::fill(sx_.weight.begin(), sx_.weight.begin() + 4 * n, 0.0);
 }
 
 void ParticleCoupling::drag_and_sources(const Particles& particles, const VoidFraction& void_fraction,
@@ -138,11 +141,11 @@ void ParticleCoupling::drag_and_sources(const Particles& particles, const VoidFr
   const double *u = fields.u.data(), *v = fields.v.data(), *eps = fields.eps.data(), *rho = fields.rho_g.data();
   const double *vx = particles.v[0].data(), *vy = particles.v[1].data();
   for (size_t a = 0; a < n; ++a) {
-    const double ux = gather(sx_, a, u), uy = gather(sy_, a, v);
-    const double e = gather(sc_, a, eps);
+    const Nodes c = nodes(sc_, a);
+    const double ux = gather(nodes(sx_, a), u), uy = gather(nodes(sy_, a), v);
+    const double e = gather(c, eps);
     eps_p_[a] = e;
-    rho_p_[a] = gather(sc_, a, rho);
-    phi_p_[a] = 1.0 - e;
+    rho_p_[a] = gather(c, rho);
     // sqrt of the sum, not std::hypot (a libm call several times dearer): slip speeds are far
     // from overflow and underflow, and the two differ by an ulp at most.
     const double sx = ux - vx[a], sy = uy - vy[a];
@@ -155,7 +158,8 @@ void ParticleCoupling::drag_and_sources(const Particles& particles, const VoidFr
     }
   hsdpm_drag_batch in{HSDPM_HEADER_INIT(hsdpm_drag_batch, HSDPM_TYPE_DRAG_BATCH),
                       n, particles.d.data(), rho_p_.data(), mu_p_.data(), eps_p_.data(), slip_.data(),
-                      needs_sauter ? sauter_p_.data() : nullptr, phi_p_.data()};
+                      needs_sauter ? sauter_p_.data() : nullptr,
+                      nullptr};  // phi_s: the ABI's default, 1 - eps
   hsdpm_drag_result out{HSDPM_HEADER_INIT(hsdpm_drag_result, HSDPM_TYPE_DRAG_RESULT), nullptr, k_p_.data(), nullptr, 0};
   drag_.evaluate(in, out);
   ++stats_.drag_calls;
@@ -174,15 +178,14 @@ void ParticleCoupling::drag_and_sources(const Particles& particles, const VoidFr
   for (size_t a = 0; a < n; ++a) {
     const double k = k_p_[a] * inv_volume;
     const double wvx = vx[a], wvy = vy[a];
+    const Nodes x = nodes(sx_, a), y = nodes(sy_, a);
     for (int q = 0; q < 4; ++q) {
-      const double wx = sx_.weight[4 * a + q] * k;
-      const uint32_t fx = sx_.index[4 * a + q];
-      k_x[fx] += wx;
-      s_x[fx] += wx * wvx;
-      const double wy = sy_.weight[4 * a + q] * k;
-      const uint32_t fy = sy_.index[4 * a + q];
-      k_y[fy] += wy;
-      s_y[fy] += wy * wvy;
+      const double wx = x.w[q] * k;
+      k_x[x.i[q]] += wx;
+      s_x[x.i[q]] += wx * wvx;
+      const double wy = y.w[q] * k;
+      k_y[y.i[q]] += wy;
+      s_y[y.i[q]] += wy * wvy;
     }
   }
 }
@@ -265,8 +268,9 @@ void ParticleCoupling::kick(Particles& particles, const gas::GasFields& fields, 
   const size_t n = particles.size();
   const double *gu = fields.u.data(), *gv = fields.v.data();
   for (size_t a = 0; a < n; ++a) {
-    const double u[2] = {gather(sx_, a, gu), gather(sy_, a, gv)};
-    const double grad[2] = {gather(sx_, a, grad_x_.data()), gather(sy_, a, grad_y_.data())};
+    const Nodes x = nodes(sx_, a), y = nodes(sy_, a);
+    const double u[2] = {gather(x, gu), gather(y, gv)};
+    const double grad[2] = {gather(x, grad_x_.data()), gather(y, grad_y_.data())};
     const double inv_m = particles.inv_mass[a];
     const double d = particles.d[a];
     const double volume = kPi * d * d * d / 6.0;

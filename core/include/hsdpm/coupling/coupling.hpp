@@ -18,7 +18,7 @@
 //
 // Drag (PHYSICS.md 0.3): one batched call of the drag law over all particles with the interpolated
 // eps, rho_g, the slip |u - v_p| and, for laws that ask for them, the Sauter mean diameter of the
-// particle's cell and phi_s = 1 - eps; the law returns K_p = 3 pi mu_g d_p eps F_d, finite at eps = 1.
+// particle's cell and phi_s = 1 - eps (the ABI default); the law returns K_p = 3 pi mu_g d_p eps F_d, finite at eps = 1.
 //
 // Source ("particle", PHYSICS.md 0.2): with the SAME weights w_af as the interpolation,
 //   k_f = sum_a w_af K_a / (dx dy D),   s_f = sum_a w_af K_a v_a / (dx dy D),   S_p = k u - s,
@@ -63,13 +63,31 @@ struct CouplingSettings {
   static CouplingSettings from_case(const nlohmann::json& resolved_case);
 };
 
-// Per node-direction, four (index, weight) pairs per particle, structure of arrays.
+// The bilinear stencil of every particle on one staggered grid, structure of arrays: its lower-left
+// node `base` and the fractions tx, ty towards the next node in x and y. The four nodes are base,
+// base + step_x, base + step_y and base + step_x + step_y, with weights (1-tx)(1-ty), tx(1-ty),
+// (1-tx)ty and tx ty, all times `gain`. Steps are per grid: 0 along a direction with one node
+// (tx or ty is then 0), gain is 0 for x-faces when nx = 1 (no x unknowns). Three numbers per
+// particle instead of four (index, weight) pairs: the stencils are rebuilt every step.
 struct Stencils {
-  std::vector<uint32_t> index;  // 4 per particle
-  std::vector<double> weight;   // 4 per particle
+  std::vector<uint32_t> base;
+  std::vector<double> tx, ty;
+  uint32_t step_x = 1, step_y = 0;
+  double gain = 1.0;
   void resize(size_t n) {
-    index.assign(4 * n, 0);
-    weight.assign(4 * n, 0.0);
+    base.assign(n, 0);
+    tx.assign(n, 0.0);
+    ty.assign(n, 0.0);
+  }
+  struct Node {
+    uint32_t index;
+    double weight;
+  };
+  // Node q = 0..3 of particle a, in the order above.
+  Node node(size_t a, int q) const {
+    const bool right = (q & 1) != 0, up = (q & 2) != 0;
+    return {base[a] + (right ? step_x : 0u) + (up ? step_y : 0u),
+            gain * (right ? tx[a] : 1.0 - tx[a]) * (up ? ty[a] : 1.0 - ty[a])};
   }
 };
 
@@ -115,7 +133,7 @@ class ParticleCoupling {
   double mu_g_;
   Stencils sx_, sy_, sc_;
   // Drag batch inputs and outputs, one entry per particle.
-  std::vector<double> rho_p_, mu_p_, eps_p_, slip_, sauter_p_, phi_p_, k_p_;
+  std::vector<double> rho_p_, mu_p_, eps_p_, slip_, sauter_p_, k_p_;
   std::array<std::vector<double>, 2> u_p_, f_drag_;
   std::vector<uint32_t> cell_p_;          // per particle: the cell of its centre
   std::vector<double> grad_x_, grad_y_;   // per face: dp/dx on x-faces, dp/dy on y-faces (kick workspace)
