@@ -40,9 +40,11 @@ inline double atan2_inline(double y, double x) {
     t = (lo - hi) / (lo + hi);
     base = 0.25 * kPi;
   }
-  const double z = t * t;
-  double poly = c[0];
-  for (int k = 1; k < 11; ++k) poly = poly * z + c[k];
+  // Estrin's scheme: a dependency chain of 4 multiplications instead of Horner's 10, so the
+  // polynomial of one cut disc overlaps with the next disc's work.
+  const double z = t * t, z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+  const double poly = ((c[10] + c[9] * z) + (c[8] + c[7] * z) * z2) +
+                      ((c[6] + c[5] * z) + (c[4] + c[3] * z) * z2) * z4 + ((c[2] + c[1] * z) + c[0] * z2) * z8;
   double angle = base + t * poly;
   if (ay > ax) angle = 0.5 * kPi - angle;
   if (x < 0.0) angle = kPi - angle;
@@ -148,7 +150,7 @@ VoidFractionModel void_fraction_model(const std::string& name) {
 VoidFraction::VoidFraction(const gas::GasGrid& grid, VoidFractionModel model, double min_void_fraction)
     : grid_(grid), model_(model), min_eps_(min_void_fraction),
       area_(grid.n_cells(), 0.0), phi_(grid.n_cells(), 0.0), sauter_(grid.n_cells(), 0.0),
-      d2_(grid.n_cells(), 0.0), corner_(16, 0.0) {
+      area_d_(grid.n_cells(), 0.0), corner_(16, 0.0) {
   if (!(min_void_fraction > 0.0 && min_void_fraction < 1.0))
     throw InputError("coupling.min_void_fraction: must be in (0, 1), got " + std::to_string(min_void_fraction));
 }
@@ -157,9 +159,7 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
   const int nx = static_cast<int>(grid_.nx()), ny = static_cast<int>(grid_.ny());
   const double dx = grid_.dx(), dy = grid_.dy(), x0 = grid_.x0(), y0 = grid_.y0();
   std::fill(area_.begin(), area_.end(), 0.0);
-  std::fill(phi_.begin(), phi_.end(), 0.0);
-  std::fill(sauter_.begin(), sauter_.end(), 0.0);  // holds sum f d^3 until the end
-  std::fill(d2_.begin(), d2_.end(), 0.0);
+  std::fill(area_d_.begin(), area_d_.end(), 0.0);
   const double inv_cell_volume = 1.0 / grid_.cell_volume();
   const double inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;
   const size_t n = particles.size();
@@ -168,13 +168,13 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
   const double* pr = particles.radius.data();
   const double* pd = particles.d.data();
   double* area = area_.data();
-  double* phi = phi_.data();
-  double* d3 = sauter_.data();
-  double* d2 = d2_.data();
+  // Two sums per cell carry all four results: with f = A / (pi R^2) a particle's share of the
+  // cell, sum f d^2 = (4 / pi) sum A and sum f d^3 = (4 / pi) sum A d, so the Sauter diameter is
+  // sum A d / sum A, and Phi = sum f pi d^3 / 6 / (dx dy D) = (2/3) sum A d / (dx dy D).
+  double* area_d = area_d_.data();
   for (size_t a = 0; a < n; ++a) {
     const double cx = px[a], cy = py[a], r = pr[a], d = pd[a];
     const double disc = kPi * r * r;
-    const double volume_share = d * inv_cell_volume * (2.0 / 3.0);  // Phi per m^2 of disc: (pi d^3 / 6) / (pi r^2)
     // Clamped before the conversion so that a disc far outside stays in range.
     // The cell of coordinate s (in cells) clamped into [0, last]: clamping to 0 first makes the
     // truncation a floor; branch-free, and NaN lands in cell 0.
@@ -187,18 +187,12 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
     if (i_lo == i_hi && j_lo == j_hi) {  // inside one cell (usual for d << dx): no trigonometry
       const size_t c = grid_.c(i_lo, j_lo);
       area[c] += disc;
-      phi[c] += disc * volume_share;
-      d3[c] += d * d * d;
-      d2[c] += d * d;
+      area_d[c] += disc * d;
       continue;
     }
-    const double inv_disc = 1.0 / disc;
     const auto add = [&](size_t c, double part) {
-      const double f = part * inv_disc;
       area[c] += part;
-      phi[c] += part * volume_share;
-      d3[c] += f * d * d * d;
-      d2[c] += f * d * d;
+      area_d[c] += part * d;
     };
     // Across one grid line (the usual straddle of a small disc): one cap, its complement the rest.
     if (j_lo == j_hi && i_hi == i_lo + 1) {
@@ -243,6 +237,7 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const size_t c = grid_.c(i, j);
+      phi_[c] = (2.0 / 3.0) * area_d_[c] * inv_cell_volume;
       double e = model_ == VoidFractionModel::hoomans ? hoomans_3d(1.0 - area_[c] * inv_cell_area) : 1.0 - phi_[c];
       e = std::min(e, 1.0);  // a sliver's round-off must not push eps above 1
       if (e < min_eps_) {
@@ -250,7 +245,7 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
         ++clipped_;
       }
       eps[c] = e;
-      sauter_[c] = d2_[c] > 0.0 ? sauter_[c] / d2_[c] : 0.0;
+      sauter_[c] = area_[c] > 0.0 ? area_d_[c] / area_[c] : 0.0;
     }
   for (int j = -1; j <= ny; ++j)
     for (int i = -1; i <= nx; ++i) {

@@ -69,7 +69,8 @@ class VoidFraction {
   const gas::GasGrid& grid_;
   VoidFractionModel model_;
   double min_eps_;
-  std::vector<double> area_, phi_, sauter_, d2_;
+  std::vector<double> area_, phi_, sauter_;
+  std::vector<double> area_d_;  // per cell: sum of A d over the particles' shares [m^3]
   std::vector<double> corner_;  // F at the grid-line crossings of one disc (workspace)
   uint64_t clipped_ = 0;
 };
