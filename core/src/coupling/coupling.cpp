@@ -38,13 +38,25 @@ inline void set(Stencils& s, size_t a, const Linear& lx, const Linear& ly, int o
   s.ty[a] = ly.t;
 }
 
+// A stencil set's arrays and constants held in locals for a per-particle loop: read through the
+// Stencils members, every store to a double array in the loop could alias `gain` and the steps
+// and would force their reload per particle.
+struct StencilView {
+  const uint32_t* base;
+  const double *tx, *ty;
+  uint32_t step_x, step_y;
+  double gain;
+  explicit StencilView(const Stencils& s)
+      : base(s.base.data()), tx(s.tx.data()), ty(s.ty.data()), step_x(s.step_x), step_y(s.step_y), gain(s.gain) {}
+};
+
 // The four nodes and weights of particle a, for one or more gathers (and the scatter) with them.
 struct Nodes {
   uint32_t i[4];
   double w[4];
 };
 
-inline Nodes nodes(const Stencils& s, size_t a) {
+inline Nodes nodes(const StencilView& s, size_t a) {
   const uint32_t b = s.base[a];
   const double tx = s.tx[a], lo = s.gain * (1.0 - s.ty[a]), hi = s.gain * s.ty[a];
   return {{b, b + s.step_x, b + s.step_y, b + s.step_x + s.step_y},
@@ -140,9 +152,10 @@ void ParticleCoupling::drag_and_sources(const Particles& particles, const VoidFr
   const bool needs_sauter = (drag_.needs() & HSDPM_DRAG_NEEDS_D_SAUTER) != 0;
   const double *u = fields.u.data(), *v = fields.v.data(), *eps = fields.eps.data(), *rho = fields.rho_g.data();
   const double *vx = particles.v[0].data(), *vy = particles.v[1].data();
+  const StencilView x_faces(sx_), y_faces(sy_), cells(sc_);
   for (size_t a = 0; a < n; ++a) {
-    const Nodes c = nodes(sc_, a);
-    const double ux = gather(nodes(sx_, a), u), uy = gather(nodes(sy_, a), v);
+    const Nodes c = nodes(cells, a);
+    const double ux = gather(nodes(x_faces, a), u), uy = gather(nodes(y_faces, a), v);
     const double e = gather(c, eps);
     eps_p_[a] = e;
     rho_p_[a] = gather(c, rho);
@@ -178,7 +191,7 @@ void ParticleCoupling::drag_and_sources(const Particles& particles, const VoidFr
   for (size_t a = 0; a < n; ++a) {
     const double k = k_p_[a] * inv_volume;
     const double wvx = vx[a], wvy = vy[a];
-    const Nodes x = nodes(sx_, a), y = nodes(sy_, a);
+    const Nodes x = nodes(x_faces, a), y = nodes(y_faces, a);
     for (int q = 0; q < 4; ++q) {
       const double wx = x.w[q] * k;
       k_x[x.i[q]] += wx;
@@ -267,25 +280,34 @@ void ParticleCoupling::kick(Particles& particles, const gas::GasFields& fields, 
   double impulse[2] = {0.0, 0.0};
   const size_t n = particles.size();
   const double *gu = fields.u.data(), *gv = fields.v.data();
+  const StencilView x_faces(sx_), y_faces(sy_);
+  // Locals, not members or the caller's array, in the loop: the velocity stores could otherwise
+  // alias them (all doubles) and force a reload per particle.
+  const double g[2] = {gravity[0], gravity[1]};
+  const double *grad_x = grad_x_.data(), *grad_y = grad_y_.data();
+  const double *inv_mass = particles.inv_mass.data(), *diameter = particles.d.data(), *k_p = k_p_.data();
+  double* v_p[2] = {particles.v[0].data(), particles.v[1].data()};
+  double* f_drag[2] = {f_drag_[0].data(), f_drag_[1].data()};
+  double* u_at[2] = {u_p_[0].data(), u_p_[1].data()};
   for (size_t a = 0; a < n; ++a) {
-    const Nodes x = nodes(sx_, a), y = nodes(sy_, a);
+    const Nodes x = nodes(x_faces, a), y = nodes(y_faces, a);
     const double u[2] = {gather(x, gu), gather(y, gv)};
-    const double grad[2] = {gather(x, grad_x_.data()), gather(y, grad_y_.data())};
-    const double inv_m = particles.inv_mass[a];
-    const double d = particles.d[a];
+    const double grad[2] = {gather(x, grad_x), gather(y, grad_y)};
+    const double inv_m = inv_mass[a];
+    const double d = diameter[a];
     const double volume = kPi * d * d * d / 6.0;
-    const double k = k_p_[a];
+    const double k = k_p[a];
     for (int dim = 0; dim < 2; ++dim) {
-      double& v = particles.v[dim][a];
-      const double other = gravity[dim] - volume * grad[dim] * inv_m;
+      const double v = v_p[dim][a];
+      const double other = g[dim] - volume * grad[dim] * inv_m;
       const double v_new = implicit ? (v + dt * (other + k * u[dim] * inv_m)) / (1.0 + dt * k * inv_m)
                                     : v + dt * (k * (u[dim] - v) * inv_m + other);
       // The drag force the update applied: K (u - v_start) explicitly, K (u - v_end) implicitly.
       const double force = k * (u[dim] - (implicit ? v_new : v));
-      f_drag_[dim][a] = force;
+      f_drag[dim][a] = force;
       impulse[dim] += force * dt;
-      u_p_[dim][a] = u[dim];
-      v = v_new;
+      u_at[dim][a] = u[dim];
+      v_p[dim][a] = v_new;
     }
   }
   stats_.drag_impulse[0] += impulse[0];
