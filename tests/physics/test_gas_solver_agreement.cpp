@@ -21,8 +21,11 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "gas_harness.hpp"
+#include "gas_solver/common/mac_discretisation.hpp"
 #include "gas_solvers.hpp"
 
 namespace {
@@ -161,6 +164,111 @@ TEST(GasSolverAgreement, SemiImplicitSchemeIsFirstOrderClose) {
     EXPECT_GT(ratio, 1.6);
     EXPECT_LT(ratio, 2.4);
   }
+}
+
+}  // namespace
+
+namespace {
+
+// The semi-implicit scheme's explicit operator (MacDiscretisation::explicit_momentum(): the faces
+// away from walls, inlet and outlet go through dedicated vectorised kernels, the rest through
+// momentum_u/v<true>) must be the spatial operator of the implicit scheme's momentum rows
+// (assemble_u/v(), the generic code) applied to the same state. On a state with eps = eps_old,
+// rho_g = beta p and the inflow of t equal to that of t + dt, with p, u, v, k and s varying in
+// space (both signs of every velocity component, so every donor-cell branch is taken):
+//   b_f - (eps rho)^n_f u^n_f / dt - s_f   (explicit)
+//   = (rhs - A u)_f - [(eps rho)^n_f u^n_f / dt + s_f + (eps rho)_f g - eps_f dp/dx]
+//     + ((eps rho)_f / dt + k_f) u_f       (implicit rows, spatial part)
+// for every unknown face, for both wall types, both convection schemes and mu > 0 or 0, on grids
+// where the kernels cover most faces (15 x 25), one face (3 x 3) and none (2 x 2).
+// Tolerance: 1e-9 of the largest spatial term. The two sides differ only by rounding: er = eps
+// beta p against eps_old rho_g (one rounding apart), the inflow flux, and the cancellation of the
+// storage terms (1e4 N/m^3 here) against a spatial operator of ~10 .. 1e3 N/m^3, a few 1e-16 *
+// 1e4 = 1e-12 absolute; a missing, misplaced or mis-signed term would be >= 1e-4 relative.
+void expect_explicit_operator_is_implicit_spatial_operator(int nx, int ny, bool van_leer,
+                                                           double mu, bool no_slip) {
+  SCOPED_TRACE(testing::Message() << nx << " x " << ny << (van_leer ? " van_leer" : " upwind")
+                                  << " mu " << mu << (no_slip ? " no-slip" : " free-slip"));
+  GasCase gc(nx, ny, 0.15, 0.25);
+  gc.boundary.viscosity = mu;
+  gc.boundary.walls = no_slip ? HSDPM_GAS_WALL_NO_SLIP : HSDPM_GAS_WALL_FREE_SLIP;
+  const double beta = gc.drho_dp();
+  for (int j = -1; j <= ny; ++j)
+    for (int i = -1; i <= nx; ++i) {
+      const double x = gc.x_centre(i), y = gc.y_centre(j);
+      gc.eps[gc.c(i, j)] = 0.6 + 0.3 * std::sin(7.0 * x + 3.0 * y) * std::cos(11.0 * y);
+      gc.p[gc.c(i, j)] = 101325.0 + 900.0 * (0.25 - y) + 40.0 * std::sin(13.0 * x);
+      gc.rho_g[gc.c(i, j)] = beta * gc.p[gc.c(i, j)];
+    }
+  gc.eps_old = gc.eps;
+  for (int j = -1; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) {
+      const double x = i * gc.grid.dx, y = gc.y_centre(j);
+      const size_t f = gc.fx(i, j);
+      gc.u[f] = (i == 0 || i == nx) ? 0.0 : 0.7 * std::sin(9.0 * x) * std::cos(17.0 * y + 1.0);
+      gc.k_x[f] = 2000.0 * (1.5 + std::cos(5.0 * x + 7.0 * y));
+      gc.s_x[f] = 300.0 * std::sin(4.0 * x - 9.0 * y);
+    }
+  for (int j = 0; j <= ny; ++j)
+    for (int i = -1; i <= nx; ++i) {
+      const double x = gc.x_centre(i), y = j * gc.grid.dy;
+      const size_t f = gc.fy(i, j);
+      gc.v[f] = 0.4 + 1.1 * std::cos(8.0 * x + 0.5) * std::sin(13.0 * y + 0.3);
+      gc.k_y[f] = 1500.0 * (1.4 + std::sin(6.0 * x + 5.0 * y));
+      gc.s_y[f] = 200.0 * std::cos(7.0 * x + 3.0 * y);
+    }
+  for (int i = 0; i < nx; ++i) {
+    gc.inlet_v[i] = 0.3 + 0.2 * i / nx;
+    gc.v[gc.fy(i, 0)] = gc.inlet_v[i] / gc.eps[gc.c(i, 0)];  // the inflow of t is that of t + dt
+  }
+  const double dt = 1e-4;
+  hsdpm::gas_common::MacDiscretisation d;
+  d.setup(gc.grid, van_leer);
+  const hsdpm_gas_fields fields = gc.fields();
+  const hsdpm_gas_coupling coupling = gc.coupling();
+  const hsdpm_gas_boundary boundary = gc.bound();
+  d.begin_step(dt, fields, coupling, boundary);
+  d.explicit_momentum();
+  const std::vector<double> b_u = d.b_u, b_v = d.b_v;
+  d.update_mass();
+  d.update_fluxes();
+  d.assemble_u();
+  d.assemble_v();
+  const Eigen::VectorXd au = d.mom_u.matrix() * d.mom_u.x, av = d.mom_v.matrix() * d.mom_v.x;
+  const double gx = boundary.gravity[0], gy = boundary.gravity[1], p_out = boundary.outlet_pressure;
+  std::vector<double> expl, impl;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 1; i < nx; ++i) {
+      const int L = d.c(i - 1, j), R = d.c(i, j), f = d.fx(i, j), r = d.u_unknown(i, j);
+      const double erof = 0.5 * (d.er_old[L] + d.er_old[R]), erf = 0.5 * (d.er[L] + d.er[R]);
+      const double epsf = 0.5 * (d.eps[L] + d.eps[R]);
+      expl.push_back(b_u[f] - erof * d.u_old[f] / dt - gc.s_x[f]);
+      impl.push_back(d.mom_u.rhs[r] - au[r] - erof * d.u_old[f] / dt - gc.s_x[f] - erf * gx +
+                     epsf * (d.p[R] - d.p[L]) / d.dx + (erf / dt + gc.k_x[f]) * d.u[f]);
+    }
+  for (int j = 1; j <= ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int B = d.c(i, j - 1), T = d.c(i, j), f = d.fy(i, j), r = d.v_unknown(i, j);
+      const double erof = 0.5 * (d.er_old[B] + d.er_old[T]), erf = 0.5 * (d.er[B] + d.er[T]);
+      const double epsf = 0.5 * (d.eps[B] + d.eps[T]);
+      const double p_top = j == ny ? 2.0 * p_out - d.p[B] : d.p[T];
+      expl.push_back(b_v[f] - erof * d.v_old[f] / dt - gc.s_y[f]);
+      impl.push_back(d.mom_v.rhs[r] - av[r] - erof * d.v_old[f] / dt - gc.s_y[f] - erf * gy +
+                     epsf * (p_top - d.p[B]) / d.dy + (erf / dt + gc.k_y[f]) * d.v[f]);
+    }
+  double scale = 0.0;
+  for (double s : impl) scale = std::max(scale, std::fabs(s));
+  ASSERT_GT(scale, 1.0);  // the operator is not trivially zero on this state
+  for (size_t k = 0; k < expl.size(); ++k)
+    EXPECT_NEAR(expl[k], impl[k], 1e-9 * scale) << "face " << k;
+}
+
+TEST(GasSolverAgreement, ExplicitOperatorIsTheImplicitSchemesSpatialOperator) {
+  for (auto [nx, ny] : {std::pair{15, 25}, std::pair{3, 3}, std::pair{2, 2}})
+    for (bool van_leer : {false, true})
+      for (double mu : {1.8e-5, 0.0})
+        for (bool no_slip : {true, false})
+          expect_explicit_operator_is_implicit_spatial_operator(nx, ny, van_leer, mu, no_slip);
 }
 
 }  // namespace

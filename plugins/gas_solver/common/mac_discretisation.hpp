@@ -41,28 +41,45 @@ std::string choice_param(const sdk::json& params, const char* key,
                          std::initializer_list<const char*> allowed);
 
 // A sparse matrix with a fixed 5-point pattern (entries P, W, E, S, N of each row, -1 where a
-// neighbour is not an unknown); values are refilled in place at every assembly.
+// neighbour is not an unknown); values are refilled in place at every assembly. The values live
+// in flat arrays, one per entry (0 where the neighbour is not an unknown), which the stencil
+// solver reads directly; the Eigen matrix for the sparse solvers is filled from them on demand
+// (matrix()), so an assembly writes each value once instead of through the sparse index.
 class StencilSystem {
  public:
   enum Entry { P = 0, W = 1, E = 2, S = 3, N = 4 };
 
   void build(int n, const std::vector<std::array<int, 5>>& columns);
-  void clear() { std::fill(a_.valuePtr(), a_.valuePtr() + a_.nonZeros(), 0.0); }
-  void add(int row, Entry k, double value) { a_.valuePtr()[offset_[5 * row + k]] += value; }
-  const SpMat& matrix() const { return a_; }
-  int size() const { return static_cast<int>(a_.rows()); }
-  // Entry k of row r (0 where the neighbour is not an unknown) and its column (-1 then).
-  double entry(int row, Entry k) const {
-    const int o = offset_[5 * row + k];
-    return o < 0 ? 0.0 : a_.valuePtr()[o];
+  void clear() {
+    std::fill(values_.begin(), values_.end(), 0.0);
+    stale_ = true;
   }
+  void add(int row, Entry k, double value) {
+    values_[static_cast<size_t>(k) * n_ + row] += value;
+    stale_ = true;
+  }
+  // The n values of entry k, to be written by an assembly that sets every row (0 for a neighbour
+  // that is not an unknown).
+  double* values(Entry k) {
+    stale_ = true;
+    return values_.data() + static_cast<size_t>(k) * n_;
+  }
+  const double* values(Entry k) const { return values_.data() + static_cast<size_t>(k) * n_; }
+  // The matrix with the current values (copied into the Eigen pattern when they changed).
+  const SpMat& matrix() const;
+  int size() const { return n_; }
+  // Entry k of row r (0 where the neighbour is not an unknown) and its column (-1 then).
+  double entry(int row, Entry k) const { return values_[static_cast<size_t>(k) * n_ + row]; }
   int column(int row, Entry k) const { return columns_[row][k]; }
 
   Eigen::VectorXd rhs, x;
 
  private:
-  SpMat a_;
-  std::vector<int> offset_;
+  int n_ = 0;
+  std::vector<double> values_;  // entry k of row r at k n + r
+  mutable SpMat a_;
+  mutable bool stale_ = true;
+  std::vector<int> offset_;  // position of entry (r, k) in a_'s values, -1: not in the pattern
   std::vector<std::array<int, 5>> columns_;
 };
 
@@ -81,7 +98,7 @@ class MacDiscretisation {
   void update_mass();    // er = eps rho_g(p) in the interior cells and the top ghost row
   void update_fluxes();  // donor-cell mass fluxes (eps rho_g u) on every face
   // Max over cells of |D_c| dt / (eps rho_g)_c, D_c the continuity residual [kg m^-3 s^-1],
-  // stored per cell in `residual`.
+  // stored per cell in `residual`; NaN if any cell's is NaN.
   double mass_residual();
   // Momentum rows on the unknown faces with the current fluxes: matrix, rhs, x = current u (v),
   // and the SIMPLEC coefficients d_u (d_v). Requires update_mass() and update_fluxes().
@@ -151,6 +168,22 @@ class MacDiscretisation {
   // dt (a_P + a_P,viscous / 3) / ((eps rho_g)_f^n + dt k / 2): a_P the diagonal of the face's
   // spatial operator (donor-cell outflow plus viscous), see the .cpp.
   double stability_number(double ap, double ap_viscous, double er_old_face, double k) const;
+  // worst = max(worst, stability_number(...)), dividing only where the face may raise it.
+  void raise_stability(double& worst, double ap, double ap_viscous, double er_old_face,
+                       double k) const;
+  // tau_n_ = eps mu (du/dx - 2/3 div u) (x) or eps mu (dv/dy - 2/3 div u) (y) in every interior
+  // cell, for momentum_u (momentum_v): each cell's normal stress enters two faces' equations.
+  void normal_stress(bool x_direction);
+  std::vector<double> tau_n_;  // cells, ABI layout
+  // The explicit operator on the faces away from the boundaries (see the .cpp); return the
+  // largest stability number there.
+  double explicit_u_interior();
+  double explicit_v_interior();
+  std::vector<double> stab_ap_, stab_visc_;  // their face diagonals (sized for either layout)
+  std::vector<double> zeros_x_, zeros_y_;    // absent coupling arrays
+  // assemble_pressure(): each face's response terms (coef, dens, cm there), ABI face layout.
+  std::vector<double> resp_coef_x_, resp_dens_x_, resp_mass_x_;
+  std::vector<double> resp_coef_y_, resp_dens_y_, resp_mass_y_;
   double inv_dx_ = 0, inv_dy_ = 0;
   double div_at(int i, int j) const {
     return (u[fx(i + 1, j)] - u[fx(i, j)]) * inv_dx_ + (v[fy(i, j + 1)] - v[fy(i, j)]) * inv_dy_;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -76,12 +77,16 @@ class LinearSolver {
   Eigen::BiCGSTAB<SpMat, Eigen::IncompleteLUT<double>> iterative_;
 };
 
-// BiCGSTAB (right-preconditioned) with an ILU(0) preconditioner, written on the 5-point stencil of
-// a StencilSystem: rows in natural order, W and S neighbours before the row, E and N after. For
-// such a matrix ILU(0) changes only the diagonal, d_r = a_P - a_W a_E(W) / d_W - a_S a_N(S) / d_S,
-// and M = (D + L) D^-1 (D + U) with L, U the strict triangles of A. Everything is preallocated per
-// system, the matrix-vector product reads the stencil entries directly: no allocation and no
-// sparse-matrix indirection per iteration (docs/gas.md, linear solvers).
+// BiCGSTAB (right-preconditioned) with a modified ILU(0) preconditioner, written on the 5-point
+// stencil of a StencilSystem in the natural order of its grid (W = r - 1, E = r + 1, S = r - L,
+// N = r + L, L the grid row length; every system of MacDiscretisation is built so). For such a
+// matrix ILU(0) changes only the diagonal, and M = (D + L) D^-1 (D + U) with L, U the strict
+// triangles of A. The entries are read from the system's flat per-entry arrays (0 for a missing
+// neighbour) and the vectors that are multiplied or swept carry L zeros before and after, so the
+// matrix-vector product and the sweeps index neighbours directly, without column lists or
+// branches (a missing neighbour's 0 coefficient meets a finite value), and the product
+// vectorises. Everything is preallocated per system: no allocation per solve (docs/gas.md,
+// linear solvers).
 class StencilBicgstab {
  public:
   void configure(double tolerance, int max_iterations) {
@@ -101,7 +106,9 @@ class StencilBicgstab {
       return 0;
     }
     const double target = tolerance_ * b_norm;
-    multiply(x, t_);
+    Vec xp = padded(x_pad_), phat = padded(phat_pad_), shat = padded(shat_pad_);
+    xp = x;
+    multiply(x_pad_, t_);
     r_ = b - t_;
     if (r_.norm() <= target) return 0;
     r0_ = r_;
@@ -114,22 +121,22 @@ class StencilBicgstab {
       const double beta = (rho_new / rho) * (alpha / omega);
       rho = rho_new;
       p_ = r_ + beta * (p_ - omega * v_);
-      precondition(p_, phat_);
-      multiply(phat_, v_);
+      precondition(p_, phat_pad_);
+      multiply(phat_pad_, v_);
       const double r0v = r0_.dot(v_);
       if (r0v == 0.0 || !std::isfinite(r0v)) break;
       alpha = rho / r0v;
       s_ = r_ - alpha * v_;
       if (s_.norm() <= target) {
-        x += alpha * phat_;
+        x += alpha * phat;
         return it;
       }
-      precondition(s_, shat_);
-      multiply(shat_, t_);
+      precondition(s_, shat_pad_);
+      multiply(shat_pad_, t_);
       const double tt = t_.squaredNorm();
       if (tt == 0.0 || !std::isfinite(tt)) break;
       omega = t_.dot(s_) / tt;
-      x += alpha * phat_ + omega * shat_;
+      x += alpha * phat + omega * shat;
       r_ = s_ - omega * t_;
       if (r_.norm() <= target) {
         if (!x.allFinite()) break;
@@ -141,116 +148,132 @@ class StencilBicgstab {
   }
 
  private:
-  // Flat copies of the entries and columns (a missing neighbour: coefficient 0, column = the
-  // row itself, so the loops need no branches), and the ILU(0) diagonal.
+  // The interior of a padded vector (pad_ zeros each side; pad_ even, so the interior keeps the
+  // 16-byte alignment of the Eigen vector, and Eigen's reductions take the same path as on a
+  // plain vector).
+  using Vec = Eigen::Map<Eigen::VectorXd, Eigen::Aligned16>;
+  Vec padded(Eigen::VectorXd& v) const { return Vec(v.data() + pad_, n_); }
+
+  // The row length of the natural order, the padded vectors, and the MILU(0) diagonal.
   void load(const gas_common::StencilSystem& sys) {
     using S = gas_common::StencilSystem;
     const int n = sys.size();
-    if (static_cast<int>(col_.size()) != 5 * n) {
-      col_.resize(5 * static_cast<size_t>(n));
+    if (n != n_) {
+      // L: from the first row with a south neighbour (one grid row: L = n); the pattern is
+      // checked to be the natural order of an n / L by L grid.
+      int len = n;
       for (int r = 0; r < n; ++r)
-        for (int k = 0; k < 5; ++k) {
-          const int c = sys.column(r, static_cast<S::Entry>(k));
-          col_[5 * r + k] = c < 0 ? r : c;
+        if (sys.column(r, S::S) >= 0) {
+          len = r - sys.column(r, S::S);
+          break;
         }
-      row_length_ = 0;
-      for (int r = 0; r < n && row_length_ == 0; ++r)
-        if (col_[5 * r + S::S] != r) row_length_ = r - col_[5 * r + S::S];
-      bool natural = row_length_ > 0 && n % row_length_ == 0;
+      bool natural = len > 0 && n % len == 0;
       for (int r = 0; r < n && natural; ++r) {
-        const int* cr = &col_[5 * r];
-        const int i = r % row_length_;
-        natural = (cr[S::W] == r || (i > 0 && cr[S::W] == r - 1)) &&
-                  (cr[S::E] == r || (i + 1 < row_length_ && cr[S::E] == r + 1)) &&
-                  (cr[S::S] == r || cr[S::S] == r - row_length_) &&
-                  (cr[S::N] == r || cr[S::N] == r + row_length_);
+        const int i = r % len;
+        auto is = [&](S::Entry k, bool present, int col) {
+          return sys.column(r, k) == (present ? col : -1);
+        };
+        natural = is(S::W, i > 0, r - 1) && is(S::E, i + 1 < len, r + 1) &&
+                  is(S::S, r >= len, r - len) && is(S::N, r + len < n, r + len);
       }
-      if (!natural) row_length_ = 0;
-      a_.resize(5 * static_cast<size_t>(n));
-      a_scaled_.resize(5 * static_cast<size_t>(n));
-      d_.resize(n);
+      if (!natural)
+        throw std::logic_error("StencilBicgstab: the system is not in natural grid order");
+      n_ = n;
+      row_length_ = len;
+      pad_ = len + (len % 2);
+      for (auto* v : {&x_pad_, &phat_pad_, &shat_pad_}) v->setZero(n + 2 * pad_);
+      for (auto* v : {&inv_d_, &s_w_, &s_e_, &s_s_, &s_n_}) v->assign(n, 0.0);
     }
-    for (int r = 0; r < n; ++r)
-      for (int k = 0; k < 5; ++k) a_[5 * r + k] = sys.entry(r, static_cast<S::Entry>(k));
+    a_[S::P] = sys.values(S::P);
+    a_[S::W] = sys.values(S::W);
+    a_[S::E] = sys.values(S::E);
+    a_[S::S] = sys.values(S::S);
+    a_[S::N] = sys.values(S::N);
     // MILU(0): the fill that ILU(0) drops (row r's NW and SE entries, from eliminating W and S)
     // is lumped into the diagonal, so that M has A's row sums. On the pressure matrix (a
     // diffusion operator plus the compressible storage) this halved the BiCGSTAB iterations
     // against plain ILU(0) at 15 x 25 and 39 x 60 and cut them by 3.6 at 100 x 200
     // (docs/performance.md). inv_d_ keeps a division off the triangular solves' chains.
-    inv_d_.resize(n);
-    auto factor = [&](int r) {
-      double d = a_[5 * r + S::P];
-      const int w = col_[5 * r + S::W], s = col_[5 * r + S::S];
-      if (w != r) d -= a_[5 * r + S::W] * (a_[5 * w + S::E] + a_[5 * w + S::N]) * inv_d_[w];
-      if (s != r) d -= a_[5 * r + S::S] * (a_[5 * s + S::N] + a_[5 * s + S::E]) * inv_d_[s];
-      if (!(std::fabs(d) > 0.0) || !std::isfinite(d)) throw StepFailure{"ILU(0) breakdown"};
-      d_[r] = d;
-      inv_d_[r] = 1.0 / d;
-    };
-    sweep(n, true, factor);
-    for (int r = 0; r < n; ++r)
-      for (int k = 1; k < 5; ++k) a_scaled_[5 * r + k] = a_[5 * r + k] * inv_d_[r];
-  }
-  // Calls fn(r) for every row in an order that respects the dependencies of a forward (on W and
-  // S) or backward (on E and N) triangular sweep. A natural-order sweep is one long dependency
-  // chain, latency bound; a band of kBand grid rows swept as a wavefront (cell (i, j0 + m) at step
-  // t = i + m) keeps kBand independent rows in flight. Each row's arithmetic is unchanged, so the
-  // result is bitwise that of the natural order.
-  template <class F>
-  void sweep(int n, bool forward, F&& fn) const {
+    const double *ap = a_[S::P], *aw = a_[S::W], *ae = a_[S::E], *as = a_[S::S], *an = a_[S::N];
     const int len = row_length_;
-    if (len <= 0) {
-      if (forward)
-        for (int r = 0; r < n; ++r) fn(r);
-      else
-        for (int r = n - 1; r >= 0; --r) fn(r);
-      return;
+    double* inv_d = inv_d_.data();
+    sweep(true, [&](int r, int i, int j) {
+      double d = ap[r];
+      if (i > 0) d -= aw[r] * (ae[r - 1] + an[r - 1]) * inv_d[r - 1];
+      if (j > 0) d -= as[r] * (an[r - len] + ae[r - len]) * inv_d[r - len];
+      if (!(std::fabs(d) > 0.0) || !std::isfinite(d)) throw StepFailure{"ILU(0) breakdown"};
+      inv_d[r] = 1.0 / d;
+    });
+    for (int r = 0; r < n; ++r) {
+      s_w_[r] = aw[r] * inv_d[r];
+      s_e_[r] = ae[r] * inv_d[r];
+      s_s_[r] = as[r] * inv_d[r];
+      s_n_[r] = an[r] * inv_d[r];
     }
+  }
+  // Calls fn(r, i, j) for every row r = i + j L in an order that respects the dependencies of a
+  // forward (on W and S) or backward (on E and N) triangular sweep. A natural-order sweep is one
+  // long dependency chain, latency bound; a band of kBand grid rows swept as a wavefront (cell
+  // (i, j0 + m) at step t = i + m) keeps kBand independent rows in flight. Each row's arithmetic
+  // is unchanged, so the result is bitwise that of the natural order.
+  template <class F>
+  void sweep(bool forward, F&& fn) const {
+    const int len = row_length_;
     constexpr int kBand = 8;
-    const int rows = n / len;
+    const int rows = n_ / len;
     for (int band = 0; band < rows; band += kBand) {
       const int kk = std::min(kBand, rows - band);
-      for (int t = 0; t < len + kk - 1; ++t)
-        for (int m = std::max(0, t - (len - 1)), m_end = std::min(kk - 1, t); m <= m_end; ++m) {
-          if (forward) fn((band + m) * len + (t - m));
-          else fn((rows - 1 - band - m) * len + (len - 1 - (t - m)));
+      for (int t = 0; t < len + kk - 1; ++t) {
+        // The cells (i, j) = (t - m, band + m) of the diagonal, r = i + j L stepping by L - 1.
+        const int m0 = std::max(0, t - (len - 1)), m1 = std::min(kk - 1, t);
+        if (forward) {
+          for (int m = m0, r = (band + m0) * len + (t - m0); m <= m1; ++m, r += len - 1)
+            fn(r, t - m, band + m);
+        } else {
+          for (int m = m0, r = (rows - 1 - band - m0) * len + (len - 1 - (t - m0)); m <= m1;
+               ++m, r -= len - 1)
+            fn(r, len - 1 - (t - m), rows - 1 - band - m);
         }
+      }
     }
   }
-  void multiply(const Eigen::VectorXd& in, Eigen::VectorXd& out) const {
-    const int n = static_cast<int>(d_.size());
-    out.resize(n);
-    const double* a = a_.data();
-    const int* c = col_.data();
-    for (int r = 0; r < n; ++r, a += 5, c += 5)
-      out[r] = a[0] * in[c[0]] + a[1] * in[c[1]] + a[2] * in[c[2]] + a[3] * in[c[3]] +
-               a[4] * in[c[4]];
-  }
-  // The triangular solves of M = (D + L) D^-1 (D + U), in sweep() order.
-  void precondition(const Eigen::VectorXd& b, Eigen::VectorXd& out) const {
+  // out = A in, in padded; a missing neighbour's coefficient is 0 and its value finite (a pad
+  // zero or a value of the adjacent grid row).
+  void multiply(const Eigen::VectorXd& in_pad, Eigen::VectorXd& out) const {
     using S = gas_common::StencilSystem;
-    const int n = static_cast<int>(d_.size());
-    out.setZero(n);
-    const double* as = a_scaled_.data();
-    const int* c = col_.data();
-    const double* bi = b.data();
+    const int n = n_, len = row_length_;
+    out.resize(n);
+    const double* in = in_pad.data() + pad_;
+    const double *ap = a_[S::P], *aw = a_[S::W], *ae = a_[S::E], *as = a_[S::S], *an = a_[S::N];
     double* o = out.data();
-    sweep(n, true, [&](int r) {
-      o[r] = bi[r] * inv_d_[r] - as[5 * r + S::W] * o[c[5 * r + S::W]] -
-             as[5 * r + S::S] * o[c[5 * r + S::S]];
+    for (int r = 0; r < n; ++r)
+      o[r] = ap[r] * in[r] + aw[r] * in[r - 1] + ae[r] * in[r + 1] + as[r] * in[r - len] +
+             an[r] * in[r + len];
+  }
+  // The triangular solves of M = (D + L) D^-1 (D + U), in sweep() order, into the padded out.
+  // Zeroing out first keeps every value a sweep reads finite (a missing W or E neighbour points
+  // at the adjacent grid row, which the wavefront may not have reached yet).
+  void precondition(const Eigen::VectorXd& b, Eigen::VectorXd& out_pad) const {
+    const int len = row_length_;
+    std::fill(out_pad.data() + pad_, out_pad.data() + pad_ + n_, 0.0);
+    double* __restrict o = out_pad.data() + pad_;
+    const double* __restrict bi = b.data();
+    const double *__restrict inv_d = inv_d_.data(), *__restrict sw = s_w_.data(),
+                 *__restrict se = s_e_.data(), *__restrict ss = s_s_.data(),
+                 *__restrict sn = s_n_.data();
+    sweep(true, [&](int r, int, int) {
+      o[r] = bi[r] * inv_d[r] - sw[r] * o[r - 1] - ss[r] * o[r - len];
     });
-    // A missing E or N neighbour has column r and coefficient 0; o[r] is finite.
-    sweep(n, false, [&](int r) {
-      o[r] -= as[5 * r + S::E] * o[c[5 * r + S::E]] + as[5 * r + S::N] * o[c[5 * r + S::N]];
-    });
+    sweep(false, [&](int r, int, int) { o[r] -= se[r] * o[r + 1] + sn[r] * o[r + len]; });
   }
 
   double tolerance_ = 1e-12;
   int max_iterations_ = 500;
-  std::vector<double> a_, a_scaled_, d_, inv_d_;  // a_scaled_: off-diagonals / d of the row
-  std::vector<int> col_;
-  int row_length_ = 0;  // L of the natural grid ordering (W = r - 1, S = r - L), 0: not one
-  Eigen::VectorXd r_, r0_, p_, v_, s_, t_, phat_, shat_;
+  int n_ = -1, row_length_ = 0, pad_ = 0;
+  const double* a_[5] = {};  // the system's entries P, W, E, S, N
+  std::vector<double> inv_d_, s_w_, s_e_, s_s_, s_n_;  // s_k: entry k / d of the row
+  Eigen::VectorXd x_pad_, phat_pad_, shat_pad_;        // padded
+  Eigen::VectorXd r_, r0_, p_, v_, s_, t_;
 };
 
 }  // namespace
