@@ -146,16 +146,25 @@ TEST_F(CoupledRunTest, SigintStopsTheRunCleanly) {
   EXPECT_DOUBLE_EQ(fields_of(rows.back())[0], s["simulated_time"].get<double>());
 }
 
+// Settling for long: the bed's bottom row fills the 40 mm width exactly (10 x 4 mm) and jams with
+// no slack after ~0.2 s, which binary collisions alone never bring to rest (before the engine
+// stopped jammed rows, the guard stopped this run at t = 0.21 s with over 10,000 collisions of one
+// particle in a step; docs/engine.md, "Jammed rows"). With the default contact_duration.
+TEST_F(CoupledRunTest, SettlesForLongWithItsBottomRowJammed) {
+  json c = tiny_bed(0.002);
+  c["initialization"]["settle"]["duration"] = 0.3;
+  ASSERT_EQ(run(c), 0) << err();
+  const json s = summary();
+  EXPECT_EQ(s["status"], "completed");
+  EXPECT_EQ(s["settle"]["completed"], true);
+  EXPECT_LT(s["max_collisions_per_particle_step"].get<uint64_t>(), 10000u);
+}
+
 // A signal during the settling stage: no probes.csv or energy.csv yet, and the message says so.
 TEST_F(CoupledRunTest, SigintWhileSettling) {
   const fs::path out = out_dir();
   json c = tiny_bed(1.0);
   c["initialization"]["settle"]["duration"] = 100.0;
-  // The signal must find the run still settling: with the default contact_duration of 1e-5 s this
-  // 60-particle bed at rest traps one particle in a round-off gap after 0.21 s (over 10,000 elastic
-  // collisions in a step, which stops the run; docs/engine.md), possibly before the signal comes.
-  // 1e-4 s, the upper end of the documented range, keeps it settling.
-  c["collisions"]["contact_duration"] = 1e-4;
   const std::string case_file = write_case(c).string();
   const auto run = cli_test::run_and_signal(case_file, out, dir_, out / "case.resolved.json", SIGINT,
                                             std::chrono::milliseconds(300));

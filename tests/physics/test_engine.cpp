@@ -394,3 +394,60 @@ TEST(Engine, AStepThatOutrunsTheListsIsDoneAgainAndCountedOnce) {
   EXPECT_NEAR(engine.counters().energy_dissipated, 0.0, 1e-12 * e0);
   EXPECT_NEAR(s.kinetic(), e0, 1e-12 * e0);
 }
+
+// Ten 4 mm disks side by side on the floor of a 40 mm wide box: the row fills the width with no
+// slack (every gap is round-off, ~1e-18 m), the state the tiny coupled bed of
+// tests/cli/coupled_run_test.cpp settles into. One of them moves along the row at 1 mm/s.
+namespace {
+Bed JammedRow(double contact_duration) {
+  Bed s(0.04, 0.1, "wang_mason", {{"restitution", 0.9}, {"friction", 0.3}});
+  s.settings.contact_duration = contact_duration;
+  for (int k = 0; k < 10; ++k) s.add(0.002 + 0.004 * k, 0.002, k == 4 ? 1e-3 : 0.0, 0.0, 0.004);
+  return s;
+}
+}  // namespace
+
+TEST(Engine, AJammedRowBetweenTheWallsComesToRestInOneImpact) {
+  // Binary collisions can never carry the row's motion off: the time between collisions is the
+  // slack over the speed, and with the TC model every collision after the first is elastic, so
+  // before the jam treatment the guard stopped this step (10,000 collisions in 4e-11 s). The
+  // engine finds the row after 64 collisions of one particle and stops it in one plastic impact:
+  // the only velocities along a row without slack that open no contact (walls included) are zero.
+  // So the step completes, every particle is at rest, the walls took the momentum and the kinetic
+  // energy is all dissipated; the invariant checker (on in Bed) checks no overlap and the books.
+  // 1e-12: round-off of sums of order one (relative).
+  for (double tc : {1e-5, 0.0}) {
+    Bed s = JammedRow(tc);
+    auto& engine = s.start();
+    const double e0 = s.kinetic(), p0 = s.p.momentum()[0];
+    engine.advance(1e-4);
+    EXPECT_EQ(engine.counters().jams_resolved, 1u) << "t_c " << tc;
+    EXPECT_LE(engine.counters().max_collisions_per_particle_step, 64u);
+    for (size_t i = 0; i < s.p.size(); ++i) {
+      EXPECT_EQ(s.p.v[0][i], 0.0) << i;
+      EXPECT_EQ(s.p.v[1][i], 0.0) << i;
+    }
+    EXPECT_NEAR(engine.counters().energy_dissipated, e0, 1e-12 * e0);
+    EXPECT_NEAR(engine.counters().wall_impulse[0], -p0, 1e-12 * std::abs(p0));
+    engine.advance(1e-4);
+    EXPECT_EQ(engine.counters().jams_resolved, 1u) << "nothing moves any more";
+  }
+}
+
+TEST(Engine, AJamTheGuardStopsIsNamedInItsMessage) {
+  // The guard below the 64 collisions after which the engine looks for a jammed row: it stops the
+  // step first, and the message names the contacts without slack on opposite sides and the
+  // geometry (40 mm = 10 x 4 mm).
+  Bed s = JammedRow(1e-5);
+  s.settings.max_collisions_per_particle_step = 50;
+  auto& engine = s.start();
+  try {
+    engine.advance(1e-4);
+    FAIL() << "the guard did not stop the step";
+  } catch (const hsdpm::RunError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("collided more than 50 times"), std::string::npos) << what;
+    EXPECT_NE(what.find("is pinned with no slack between particle"), std::string::npos) << what;
+    EXPECT_NE(what.find("the box width 0.04 m is an exact multiple (10)"), std::string::npos) << what;
+  }
+}

@@ -767,6 +767,116 @@ struct CollisionEngine::Impl {
     if (b >= 0) invalidated_by(static_cast<uint32_t>(b));
   }
 
+  // ---- jammed rows ----
+
+  // A particle has collided kJamCheck times in this step: is it part of a jammed row? Binary
+  // collisions cannot bring to rest a row of particles that touches a wall at each end with no
+  // slack (a row of equal disks filling a box whose width is a multiple of their diameter): the
+  // time between collisions is the slack over the speed, and round-off leaves no slack at all, so
+  // the collisions never end (docs/engine.md, "Jammed rows"). The row is then resolved as the one
+  // multi-body plastic impact it is (resolve_row): the walls take its momentum along the row, the
+  // kinetic energy lost is counted as dissipated. Checked every kJamCheck collisions of a particle
+  // in a step (a walk along the row that ends at the first gap where there is none: a resting
+  // bed makes hundreds of collisions per particle in a step, the poured bed up to 375).
+  static constexpr uint32_t kJamCheck = 64;
+  // The largest slack (sum of the gaps of the row, walls included) of a jammed row, relative to the
+  // box length: 1e-6 (40 nm in the 40 mm tiny bed), far below any physical roughness, where a
+  // particle at 1 mm/s would collide 2,500 times in a step of 1e-4 s.
+  static constexpr double kJamSlack = 1e-6;
+  std::vector<uint32_t> jam_members;
+
+  // Gathers, from slot i along direction k, the particles touching each other in a line from the
+  // wall at 0 to the wall at box[k] (normals along the axis to within 1e-3 rad, total slack below
+  // kJamSlack of the box length); false if there is no such row.
+  bool jammed_row(uint32_t i, int k, double t) {
+    const double tol = kJamSlack * s.box[k];
+    const uint32_t n = static_cast<uint32_t>(p.size());
+    // Positions at t computed here, not by move_to: looking must not change the delayed states
+    // (a move in two parts rounds differently), so that a bed without a jam runs exactly as if
+    // nobody had looked.
+    const auto at = [&](uint32_t j, int q) {
+      return q == 0 ? hot[j].x + hot[j].vx * (t - hot[j].t) : hot[j].y + hot[j].vy * (t - hot[j].t);
+    };
+    double slack = 0.0;
+    jam_members.assign(1, i);
+    for (int dir = -1; dir <= 1; dir += 2) {
+      if (dir == 1) std::reverse(jam_members.begin(), jam_members.end());
+      uint32_t cur = i;
+      for (;;) {
+        const double x = at(cur, k);
+        const double wall_gap = dir < 0 ? x - hot[cur].radius : s.box[k] - x - hot[cur].radius;
+        if (wall_gap <= tol) {
+          slack += std::max(wall_gap, 0.0);
+          break;
+        }
+        int64_t next = -1;
+        double next_gap = kInf;
+        const double cx = at(cur, 0), cy = at(cur, 1);
+        for (uint32_t a = nbr_start[cur]; a < nbr_start[cur + 1]; ++a) {
+          const uint32_t j = nbr[a];
+          double dr[kDim] = {at(j, 0) - cx, at(j, 1) - cy};
+          wrap_separation(dr);
+          const double dist = std::sqrt(dr[0] * dr[0] + dr[1] * dr[1]);
+          const double gap = dist - hot[cur].radius - hot[j].radius;
+          if (gap <= tol && dir * dr[k] >= (1.0 - 5e-7) * dist && gap < next_gap) {
+            next = j;
+            next_gap = gap;
+          }
+        }
+        if (next < 0 || jam_members.size() >= n) return false;
+        slack += std::max(next_gap, 0.0);
+        cur = static_cast<uint32_t>(next);
+        jam_members.push_back(cur);
+      }
+    }
+    return slack <= tol;
+  }
+
+  // The plastic impact of the row in jam_members along k: with no slack, the only velocities
+  // along k that let no contact of the row (walls included) approach are zero for every member
+  // (from the wall at 0: 0 <= u_0 <= u_1 <= ... <= u_last <= 0), so the impact sets them to zero,
+  // whatever the order in which binary collisions would have tried. The walls take the momentum
+  // along k; the other components and the spins do not change (frictionless: the normals are
+  // along k to within 1e-3 rad, see jammed_row).
+  // The members are moved to step time t first. Returns false (and changes nothing) if the row
+  // was at rest along k already.
+  bool resolve_row(int k, double t) {
+    double momentum = 0.0, energy = 0.0;
+    bool moving = false;
+    for (uint32_t j : jam_members) moving = moving || (k == 0 ? hot[j].vx : hot[j].vy) != 0.0;
+    if (!moving) return false;
+    for (uint32_t j : jam_members) {
+      move_to(j, t);
+      double& u = k == 0 ? hot[j].vx : hot[j].vy;
+      momentum -= cold[j].mass * u;
+      energy += 0.5 * cold[j].mass * u * u;
+      u = 0.0;
+    }
+    counters.energy_dissipated += energy;
+    counters.wall_impulse[k] += momentum;
+    ++counters.jams_resolved;
+    return true;
+  }
+
+  // After slot i's kJamCheck-th, 2 kJamCheck-th, ... collision in this step at step time t.
+  void resolve_jam(uint32_t i, double t, double dt) {
+    for (int k = 0; k < kDim; ++k) {
+      if (s.periodic[k] || !jammed_row(i, k, t)) continue;
+      if (!resolve_row(k, t)) return;
+      for (uint32_t j : jam_members) predict(j, t, dt, kNoPartner);
+      for (uint32_t j : jam_members)
+        for (uint32_t a = nbr_start[j]; a < nbr_start[j + 1]; ++a) {
+          const uint32_t q = nbr[a];
+          if (event_partner[q] == static_cast<int32_t>(j) &&
+              std::find(jam_members.begin(), jam_members.end(), q) == jam_members.end()) {
+            ++counters.events_stale;
+            predict(q, t, dt, kNoPartner);
+          }
+        }
+      return;
+    }
+  }
+
   // ---- collisions ----
 
   // A collision reads slot i's records from three arrays; asking for all of them at once lets the
@@ -810,6 +920,62 @@ struct CollisionEngine::Impl {
     hot[i].w += scale * cross[2];
   }
 
+  // For the guard's message: whether slot i (just moved to its collision time) is pinned between
+  // two bodies on opposite sides that it touches without slack (gaps below kOverlapTolerance of
+  // the sum of radii), a jam that binary collisions cannot bring to rest and resolve_jam did not
+  // (one that is not a straight row from wall to wall, or the guard below kJamCheck), and whether
+  // the box is an exact multiple of the largest diameter in that direction. Empty if not pinned.
+  std::string jam_note(uint32_t i) const {
+    struct Contact {
+      double n[kDim];
+      std::string name;
+    };
+    std::vector<Contact> contacts;
+    const Hot& hi = hot[i];
+    const double t = hi.t;
+    for (uint32_t a = nbr_start[i]; a < nbr_start[i + 1]; ++a) {
+      const uint32_t j = nbr[a];
+      const Hot& hj = hot[j];
+      double dr[kDim] = {hi.x - (hj.x + hj.vx * (t - hj.t)), hi.y - (hj.y + hj.vy * (t - hj.t))};
+      wrap_separation(dr);
+      const double dist = std::sqrt(dr[0] * dr[0] + dr[1] * dr[1]), sigma = hi.radius + hj.radius;
+      if (std::abs(dist - sigma) <= kOverlapTolerance * sigma)
+        contacts.push_back({{dr[0] / dist, dr[1] / dist}, "particle " + std::to_string(order[j])});
+    }
+    const char* const wall_names[2 * kDim] = {"the wall x = 0", "the wall x = width", "the wall y = 0",
+                                              "the wall y = height"};
+    for (int k = 0; k < kDim; ++k) {
+      if (s.periodic[k]) continue;
+      const double x = k == 0 ? hi.x : hi.y;
+      for (int side = 0; side < 2; ++side) {
+        const double gap = side == 0 ? x - hi.radius : s.box[k] - x - hi.radius;
+        if (std::abs(gap) > kOverlapTolerance * 2.0 * hi.radius) continue;
+        Contact c{{0.0, 0.0}, wall_names[2 * k + side]};
+        c.n[k] = side == 0 ? 1.0 : -1.0;
+        contacts.push_back(c);
+      }
+    }
+    std::ostringstream note;
+    // Opposite sides: normals more than 172 degrees apart, so that neither contact can open
+    // without the other closing.
+    for (size_t a = 0; a < contacts.size(); ++a)
+      for (size_t b = a + 1; b < contacts.size(); ++b) {
+        const double* na = contacts[a].n;
+        if (na[0] * contacts[b].n[0] + na[1] * contacts[b].n[1] >= -0.99) continue;
+        note << "; it is pinned with no slack between " << contacts[a].name << " and " << contacts[b].name
+             << " (gaps below " << kOverlapTolerance << " of the sum of radii, on opposite sides): a jam, "
+             << "which binary collisions cannot bring to rest (docs/engine.md, \"Jammed rows\")";
+        const int k = std::abs(na[0]) > std::abs(na[1]) ? 0 : 1;
+        const double rows = s.box[k] / d_max;
+        if (!s.periodic[k] && std::abs(rows - std::round(rows)) <= 1e-9 * rows)
+          note << "; the box " << (k == 0 ? "width " : "height ") << s.box[k] << " m is an exact multiple ("
+               << std::round(rows) << ") of the largest particle diameter " << d_max
+               << " m: a row of such particles can fill it with no slack";
+        return note.str();
+      }
+    return note.str();
+  }
+
   void count_collision(uint32_t i, double t_abs) {
     hot[i].t_last = t_abs;
     if (cold[i].step_collisions++ == 0) touched.push_back(i);
@@ -819,7 +985,8 @@ struct CollisionEngine::Impl {
       msg << "particle " << o << " collided more than " << s.max_collisions_per_particle_step
           << " times in the step ending at t = " << t_abs
           << " s (collisions.max_collisions_per_particle_step); this is inelastic collapse or a "
-             "particle trapped by round-off: raise collisions.contact_duration (TC model) or the limit";
+             "particle trapped by round-off: raise collisions.contact_duration (TC model) or the limit"
+          << jam_note(i);
       throw RunError(msg.str());
     }
   }
@@ -938,6 +1105,10 @@ struct CollisionEngine::Impl {
       const double fastest = std::max(speed2(a), b >= 0 ? speed2(static_cast<uint32_t>(b)) : 0.0);
       if (fastest > limit2) return std::sqrt(fastest);
       predict_after_collision(a, b, t, dt);
+      // Every kJamCheck-th collision of a particle in this step: a jammed row? (rare: a test of
+      // two counts per collision otherwise)
+      if ((cold[a].step_collisions & (kJamCheck - 1)) == 0) resolve_jam(a, t, dt);
+      if (b >= 0 && (cold[b].step_collisions & (kJamCheck - 1)) == 0) resolve_jam(static_cast<uint32_t>(b), t, dt);
     }
     return 0.0;
   }
@@ -1047,6 +1218,15 @@ void CollisionEngine::advance(double dt) {
   // impulse. Tolerances: round-off of the sums over all particles (1e-9 of the totals).
   const double energy_before = particles_.kinetic_energy_translational() + particles_.kinetic_energy_rotational();
   const auto momentum_before = particles_.momentum();
+  // The momentum tolerance scales with the momenta before and after the step (a step can end
+  // with everything at rest, e.g. a jammed row stopped).
+  const auto momentum_scale = [&] {
+    double sum = 0.0;
+    for (size_t i = 0; i < particles_.size(); ++i)
+      for (int k = 0; k < kDim; ++k) sum += particles_.mass[i] * std::abs(particles_.v[k][i]);
+    return sum;
+  };
+  const double scale_before = momentum_scale();
   const EngineCounters counters_before = counters_;
   impl_->advance(dt, time_);
   time_ += dt;
@@ -1060,9 +1240,7 @@ void CollisionEngine::advance(double dt) {
     throw RunError(msg.str());
   }
   const auto momentum_after = particles_.momentum();
-  double scale = 0.0;
-  for (size_t i = 0; i < particles_.size(); ++i)
-    for (int k = 0; k < kDim; ++k) scale += particles_.mass[i] * std::abs(particles_.v[k][i]);
+  const double scale = scale_before + momentum_scale();
   for (int k = 0; k < kDim; ++k) {
     const double gained = momentum_after[k] - momentum_before[k];
     const double from_walls = counters_.wall_impulse[k] - counters_before.wall_impulse[k];

@@ -77,6 +77,7 @@ nlohmann::json engine_summary(const CollisionEngine& engine, double engine_secon
       {"max_collisions_per_particle_step", c.max_collisions_per_particle_step},
       {"neighbor_rebuilds", c.neighbor_rebuilds},
       {"steps_repeated", c.steps_repeated},
+      {"jams_resolved", c.jams_resolved},
       {"energy_dissipated", c.energy_dissipated},
   };
 }

@@ -37,6 +37,8 @@ struct EngineCounters {
   uint64_t events_stale = 0;             // predictions voided because the partner collided first
   uint64_t neighbor_rebuilds = 0;
   uint64_t steps = 0;
+  uint64_t jams_resolved = 0;            // jammed rows stopped by one multi-body plastic impact
+                                         // (docs/engine.md, "Jammed rows")
   uint64_t steps_repeated = 0;           // steps done again because a collision made a particle
                                          // faster than the neighbour lists allowed for
 
