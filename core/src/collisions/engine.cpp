@@ -1233,7 +1233,18 @@ void CollisionEngine::advance(double dt) {
   check_invariants();
   const double energy_after = particles_.kinetic_energy_translational() + particles_.kinetic_energy_rotational();
   const double dissipated = counters_.energy_dissipated - counters_before.energy_dissipated;
-  if (std::abs(energy_before - energy_after - dissipated) > 1e-9 * std::max(energy_before, 1e-300)) {
+  // The step's dissipation is the difference of a running total, to which every collision of the
+  // step added its share: each addition rounds by up to half an ulp of the total, which late in a
+  // run, with a bed nearly at rest, can exceed 1e-9 of the bed's energy (a jammed row stopped in
+  // the settling tiny bed, tests/cli/coupled_run_test.cpp). So the tolerance also carries that
+  // rounding.
+  const double additions = static_cast<double>(
+      counters_.collisions_particle_particle + counters_.collisions_particle_wall + counters_.jams_resolved -
+      counters_before.collisions_particle_particle - counters_before.collisions_particle_wall -
+      counters_before.jams_resolved);
+  const double bookkeeping =
+      (additions + 1.0) * std::numeric_limits<double>::epsilon() * std::abs(counters_.energy_dissipated);
+  if (std::abs(energy_before - energy_after - dissipated) > 1e-9 * std::max(energy_before, 1e-300) + bookkeeping) {
     std::ostringstream msg;
     msg << "invariant: the kinetic energy changed by " << energy_after - energy_before << " J in the step ending at t = "
         << time_ << " s, but the collisions dissipated " << dissipated << " J";
@@ -1244,7 +1255,10 @@ void CollisionEngine::advance(double dt) {
   for (int k = 0; k < kDim; ++k) {
     const double gained = momentum_after[k] - momentum_before[k];
     const double from_walls = counters_.wall_impulse[k] - counters_before.wall_impulse[k];
-    if (std::abs(gained - from_walls) > 1e-9 * std::max(scale, 1e-300)) {
+    // As for the energy: the walls' impulse is the difference of a running total (which in a bed
+    // at rest grows by the bed's weight times dt every step).
+    const double rounding = (additions + 1.0) * std::numeric_limits<double>::epsilon() * std::abs(counters_.wall_impulse[k]);
+    if (std::abs(gained - from_walls) > 1e-9 * std::max(scale, 1e-300) + rounding) {
       std::ostringstream msg;
       msg << "invariant: the momentum changed by " << gained << " kg m/s in direction " << k
           << " in the step ending at t = " << time_ << " s, but the walls gave " << from_walls;
