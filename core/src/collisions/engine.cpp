@@ -443,7 +443,11 @@ struct CollisionEngine::Impl {
       : p(particles), s(settings), counters(c), pp_model(pp), pw_model(pw) {
     const uint32_t n = static_cast<uint32_t>(p.size());
     d_max = n > 0 ? p.largest_diameter() : 0.0;
-    skin = s.skin > 0.0 ? s.skin : 0.25 * d_max;
+    // Half a diameter: on the coupled slugging bed (2026-12-14) it took 11% less engine time than
+    // a quarter (613 instead of 1,350 rebuilds in 0.5 s), and three quarters no less; on the
+    // poured bed and the 40,000-particle bubble bed all were equal (there the speed term of
+    // rebuild_neighbor_lists sets the skin). The skin never changes the results, only the cost.
+    skin = s.skin > 0.0 ? s.skin : 0.5 * d_max;
     for (int k = 0; k < kDim; ++k) half_box[k] = 0.5 * s.box[k];
     periodic = s.periodic[0] || s.periodic[1];
     for (int k = 0; k < kDim; ++k)

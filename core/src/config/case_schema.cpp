@@ -128,7 +128,7 @@ const char* const kCaseSchema = R"json(
         },
         "neighbor_skin": {
           "type": ["number", "null"], "exclusiveMinimum": 0, "default": null, "x-units": "m",
-          "description": "Skin of the collision engine's neighbour lists (larger: fewer rebuilds, more candidate pairs); null: 0.25 times the largest particle diameter."
+          "description": "Skin of the collision engine's neighbour lists (larger: fewer rebuilds, more candidate pairs); null: half the largest particle diameter."
         },
         "max_collisions_per_particle_step": {
           "type": "integer", "minimum": 1, "default": 10000,

@@ -21,7 +21,7 @@ namespace hsdpm {
 struct EngineSettings {
   std::array<double, kDim> box{};                 // domain size; walls at 0 and box[k]   [m]
   std::array<bool, kDim> periodic{};              // no walls in a periodic direction
-  double skin = -1.0;                             // neighbour-list skin; <= 0: 0.25 d_max [m]
+  double skin = -1.0;                             // neighbour-list skin; <= 0: 0.5 d_max [m]
   double contact_duration = 0.0;                  // TC model t_c; 0: off                 [s]
   uint64_t max_collisions_per_particle_step = 10000;  // guard: RunError beyond this
   bool check_invariants = false;                  // after every step (always on in debug builds)
