@@ -758,17 +758,28 @@ struct CollisionEngine::Impl {
   void predict_after_collision(uint32_t a, int32_t b, double t, double dt) {
     predict(a, t, dt, b);
     if (b >= 0) predict(static_cast<uint32_t>(b), t, dt, static_cast<int32_t>(a));
-    const auto invalidated_by = [&](uint32_t changed) {
-      for (uint32_t n = nbr_start[changed]; n < nbr_start[changed + 1]; ++n) {
-        const uint32_t k = nbr[n];
-        if (event_partner[k] == static_cast<int32_t>(changed) && static_cast<int32_t>(k) != b && k != a) {
-          ++counters.events_stale;
-          predict(k, t, dt, kNoPartner);
-        }
+    const auto is_partner = [&](uint32_t k) { return static_cast<int32_t>(k) == b || k == a; };
+    repredict_partners_of(a, t, dt, is_partner);
+    if (b >= 0) repredict_partners_of(static_cast<uint32_t>(b), t, dt, is_partner);
+  }
+
+  // Slot `changed` has a new velocity: every neighbour whose stored event was with it predicts
+  // again, except those `done(k)` says have just predicted anyway.
+  template <class Done>
+  void repredict_partners_of(uint32_t changed, double t, double dt, Done&& done) {
+    for (uint32_t n = nbr_start[changed]; n < nbr_start[changed + 1]; ++n) {
+      const uint32_t k = nbr[n];
+      if (event_partner[k] == static_cast<int32_t>(changed) && !done(k)) {
+        ++counters.events_stale;
+        predict(k, t, dt, kNoPartner);
       }
-    };
-    invalidated_by(a);
-    if (b >= 0) invalidated_by(static_cast<uint32_t>(b));
+    }
+  }
+
+  // Coordinate q of slot j's delayed position brought to step time t, without moving it.
+  double position_at(uint32_t j, int q, double t) const {
+    const Hot& h = hot[j];
+    return q == 0 ? h.x + h.vx * (t - h.t) : h.y + h.vy * (t - h.t);
   }
 
   // ---- jammed rows ----
@@ -798,9 +809,7 @@ struct CollisionEngine::Impl {
     // Positions at t computed here, not by move_to: looking must not change the delayed states
     // (a move in two parts rounds differently), so that a bed without a jam runs exactly as if
     // nobody had looked.
-    const auto at = [&](uint32_t j, int q) {
-      return q == 0 ? hot[j].x + hot[j].vx * (t - hot[j].t) : hot[j].y + hot[j].vy * (t - hot[j].t);
-    };
+    const auto at = [&](uint32_t j, int q) { return position_at(j, q, t); };
     double slack = 0.0;
     jam_members.assign(1, i);
     for (int dir = -1; dir <= 1; dir += 2) {
@@ -868,15 +877,10 @@ struct CollisionEngine::Impl {
       if (s.periodic[k] || !jammed_row(i, k, t)) continue;
       if (!resolve_row(k, t)) return;
       for (uint32_t j : jam_members) predict(j, t, dt, kNoPartner);
-      for (uint32_t j : jam_members)
-        for (uint32_t a = nbr_start[j]; a < nbr_start[j + 1]; ++a) {
-          const uint32_t q = nbr[a];
-          if (event_partner[q] == static_cast<int32_t>(j) &&
-              std::find(jam_members.begin(), jam_members.end(), q) == jam_members.end()) {
-            ++counters.events_stale;
-            predict(q, t, dt, kNoPartner);
-          }
-        }
+      const auto is_member = [&](uint32_t q) {
+        return std::find(jam_members.begin(), jam_members.end(), q) != jam_members.end();
+      };
+      for (uint32_t j : jam_members) repredict_partners_of(j, t, dt, is_member);
       return;
     }
   }
@@ -940,7 +944,7 @@ struct CollisionEngine::Impl {
     for (uint32_t a = nbr_start[i]; a < nbr_start[i + 1]; ++a) {
       const uint32_t j = nbr[a];
       const Hot& hj = hot[j];
-      double dr[kDim] = {hi.x - (hj.x + hj.vx * (t - hj.t)), hi.y - (hj.y + hj.vy * (t - hj.t))};
+      double dr[kDim] = {hi.x - position_at(j, 0, t), hi.y - position_at(j, 1, t)};
       wrap_separation(dr);
       const double dist = std::sqrt(dr[0] * dr[0] + dr[1] * dr[1]), sigma = hi.radius + hj.radius;
       if (std::abs(dist - sigma) <= kOverlapTolerance * sigma)
