@@ -158,6 +158,7 @@ TEST_F(CoupledRunTest, SettlesForLongWithItsBottomRowJammed) {
   EXPECT_EQ(s["status"], "completed");
   EXPECT_EQ(s["settle"]["completed"], true);
   EXPECT_LT(s["max_collisions_per_particle_step"].get<uint64_t>(), 10000u);
+  EXPECT_GT(s["jams_resolved"].get<uint64_t>(), 0u) << "the bottom row jams (docs/engine.md)";
 }
 
 // A signal during the settling stage: no probes.csv or energy.csv yet, and the message says so.

@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <memory>
 #include <utility>
@@ -269,6 +270,31 @@ TEST(GasSolverAgreement, ExplicitOperatorIsTheImplicitSchemesSpatialOperator) {
       for (double mu : {1.8e-5, 0.0})
         for (bool no_slip : {true, false})
           expect_explicit_operator_is_implicit_spatial_operator(nx, ny, van_leer, mu, no_slip);
+}
+
+// A NaN in one cell's mass residual must reach the step's maximum however the cells are ordered:
+// a step is accepted on that maximum, so a NaN it drops is garbage accepted. Cell (0, 0) comes
+// first in the sweep: a std::max that starts from 0 drops it (what the maximum did before the
+// division-free test) while every later cell is finite.
+TEST(GasSolverAgreement, MassResidualIsNaNIfAnyCellsIs) {
+  GasCase gc(4, 5, 0.15, 0.25);
+  const double beta = gc.drho_dp();
+  for (int j = -1; j <= 5; ++j)
+    for (int i = -1; i <= 4; ++i) {
+      gc.eps[gc.c(i, j)] = 0.5;
+      gc.p[gc.c(i, j)] = 101325.0;
+      gc.rho_g[gc.c(i, j)] = beta * gc.p[gc.c(i, j)];
+    }
+  gc.eps_old = gc.eps;
+  for (int i = 0; i < 4; ++i) gc.inlet_v[i] = 0.5;
+  hsdpm::gas_common::MacDiscretisation d;
+  d.setup(gc.grid, false);
+  d.begin_step(1e-4, gc.fields(), gc.coupling(), gc.bound());
+  d.update_mass();
+  d.update_fluxes();
+  ASSERT_TRUE(std::isfinite(d.mass_residual()));
+  d.er[d.c(0, 0)] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(std::isnan(d.mass_residual()));
 }
 
 }  // namespace
