@@ -7,9 +7,10 @@
 //    schedules only the pairs (and walls) that meet within this step. A square-root-free bound on
 //    how far a gap can close within the step rejects almost every pair before the root is taken;
 //  - the calendar is Hoomans' collision list: each particle stores only its earliest event (time
-//    and partner) within the step, and an indexed 4-ary heap holds the particles that have one,
-//    ordered by those times. After a collision the two partners, and every neighbour whose stored
-//    partner was one of them, predict their earliest event again; the heap holds no stale events;
+//    and partner) within the step, and a calendar queue over the step holds the particles that
+//    have one, ordered by those times. After a collision the two partners, and every neighbour
+//    whose stored partner was one of them, predict their earliest event again; the calendar holds
+//    no stale events;
 //  - particle states are delayed: a particle's position is stored at its own local time within
 //    the step and only brought forward when it collides or the step ends;
 //  - the engine works on its own copy of the particle state, sorted by cell (cells along a Morton
@@ -106,18 +107,30 @@ struct V2 {
 };
 #endif
 
-// A 4-ary min-heap of the particles that have an event in this step, ordered by event time, with
-// each particle's place in the heap known, so that changing, adding or removing one particle's
-// event costs O(log n) (an indexed heap as in Rapaport 1980). The times live in the heap nodes,
-// next to the index, so a sift touches one array; four children per node halve the depth of a
-// binary heap. The nodes are stored so that the four children of a node fill exactly one 64-byte
-// cache line, and the smallest child is chosen without branches (which child wins is what a
-// branch predictor cannot guess); ties go to the first child, as in a sequential scan.
-class EventHeap {
+// The calendar of this step's events, ordered by time: a calendar queue (Brown 1988) over the
+// step whose current bucket is a heap. Every event of a step lies in [0, dt] and none is earlier
+// than the one being processed, so the step is cut into about as many equal buckets as there are
+// events at its start: an event due in a later bucket goes into that bucket's unordered list
+// (O(1): a few writes), and only the events of the current bucket, and those predicted into it
+// since, are ordered, in a heap that stays small. The 4-ary heap over all of the step's events
+// that it replaces spent a sixth of the engine's time on the 40,000-particle bubble bed walking
+// about 8 levels per update (perf, 2026-12-14). Invariant: the heap holds every event whose
+// bucket is at or before the current one, the lists every later one; so the heap's top is the
+// earliest event, and when the heap runs dry the next non-empty bucket is poured into it. Times
+// that cluster (a bed at rest, where chains of contacts collide again within a small part of the
+// step) only make the heap bigger, never the order wrong.
+//
+// The heap is 4-ary and indexed (each particle's place in it is known, as in Rapaport 1980), so
+// changing, adding or removing an event costs O(log size). Its nodes carry the times, so a sift
+// touches one array; the four children of a node fill one 64-byte line and the smallest is chosen
+// without branches (ties go to the first child, as in a sequential scan). Everything else a
+// particle's event needs (list links, bucket or place, the time while in a list) is one 24-byte
+// record, so that filing an event touches one line.
+class EventCalendar {
  public:
-  // Room for n particles (a particle is in the heap at most once).
+  // Room for n particles (each is in the calendar at most once).
   void reset(uint32_t n) {
-    place_.assign(n, kAbsent);
+    entry_.assign(n, Entry{kInf, kNone, kNone, kAbsent});
     // Node h lives kShift + h nodes after a 64-byte boundary in storage_: the children 4h + 1 ..
     // 4h + 4 then start at a multiple of 4 nodes (64 bytes) from it.
     storage_.assign(n + kShift + 4 + kArity, Node{kInf, 0});
@@ -125,49 +138,74 @@ class EventHeap {
     const size_t skip = ((64 - at % 64) % 64) / sizeof(Node);
     heap_ = storage_.data() + skip + kShift;
     size_ = 0;
+    head_.assign(1, kNone);
+    current_ = 0;
   }
-  // Builds the heap from every particle with a finite time.
-  void build(const std::vector<double>& time) {
+  // Files every particle with a finite time; all times lie in [0, horizon].
+  void build(const std::vector<double>& time, double horizon) {
     const uint32_t n = static_cast<uint32_t>(time.size());
-    if (place_.size() != n) reset(n);
-    std::fill(place_.begin(), place_.end(), kAbsent);
-    const uint32_t before = size_;
+    if (entry_.size() != n) reset(n);
+    for (uint32_t h = 0; h < size_; ++h) heap_[h] = Node{kInf, 0};
     size_ = 0;
-    for (uint32_t i = 0; i < n; ++i)
-      if (time[i] < kInf) {
-        place_[i] = size_;
-        heap_[size_++] = {time[i], i};
+    uint32_t count = 0;
+    for (uint32_t i = 0; i < n; ++i) count += time[i] < kInf;
+    uint32_t buckets = 1;
+    while (buckets < count && buckets < (1u << 30)) buckets <<= 1;
+    head_.assign(buckets, kNone);
+    per_time_ = horizon > 0.0 ? buckets / horizon : 0.0;
+    current_ = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+      if (!(time[i] < kInf)) {
+        entry_[i].where = kAbsent;
+        continue;
       }
-    for (uint32_t h = size_; h < before; ++h) heap_[h] = Node{kInf, 0};
-    for (uint32_t h = size_ / kArity + 1; h-- > 0;)
-      if (h < size_) down(h);
+      const uint32_t b = bucket(time[i]);
+      if (b == 0) push(i, time[i]);
+      else link(i, b, time[i]);
+    }
+    refill();
   }
   bool empty() const { return size_ == 0; }
   uint32_t top() const { return heap_[0].i; }
   double top_time() const { return heap_[0].t; }
-  // Particle i's event time is now t (+inf: none).
+  // Particle i's event time is now t (+inf: none). Any t is filed correctly; in the engine none is
+  // earlier than the top's.
   void set(uint32_t i, double t) {
-    uint32_t h = place_[i];
-    if (h == kAbsent) {
-      if (!(t < kInf)) return;
-      h = size_++;
-      heap_[h] = {t, i};
-      place_[i] = h;
-      up(h);
-      return;
+    const uint32_t was = entry_[i].where;
+    if (t < kInf) {
+      const uint32_t b = bucket(t);
+      if (b <= current_) {
+        if (was & kInHeap) {
+          const uint32_t h = was & ~kInHeap;
+          const double old = heap_[h].t;
+          heap_[h].t = t;
+          if (t < old) up(h);
+          else down(h);
+        } else {
+          if (was != kAbsent) unlink(i, was);
+          push(i, t);
+        }
+        return;  // the heap is not empty
+      }
+      if (was == b) {
+        entry_[i].time = t;
+        return;
+      }
+      if (was & kInHeap) remove(was & ~kInHeap);
+      else if (was != kAbsent) unlink(i, was);
+      link(i, b, t);
+    } else {
+      if (was & kInHeap) remove(was & ~kInHeap);
+      else if (was != kAbsent) unlink(i, was);
+      entry_[i].where = kAbsent;
     }
-    if (!(t < kInf)) {
-      remove(h);
-      return;
-    }
-    const double old = heap_[h].t;
-    heap_[h].t = t;
-    if (t < old) up(h);
-    else down(h);
+    if (size_ == 0) refill();
   }
 
  private:
-  static constexpr uint32_t kAbsent = std::numeric_limits<uint32_t>::max();
+  static constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();  // end of a list
+  static constexpr uint32_t kInHeap = 1u << 31;  // where = kInHeap | place in the heap
+  static constexpr uint32_t kAbsent = kInHeap - 1;
   static constexpr uint32_t kArity = 4;
   static constexpr size_t kShift = 3;
   struct Node {
@@ -175,14 +213,60 @@ class EventHeap {
     uint32_t i;
   };
   static_assert(sizeof(Node) == 16, "four nodes per cache line");
+  struct Entry {
+    double time;          // while in a list
+    uint32_t next, prev;  // in the list
+    uint32_t where;       // kAbsent, kInHeap | place, or the bucket whose list holds it
+  };
+
+  uint32_t bucket(double t) const {
+    const double q = t * per_time_;
+    const uint32_t last = static_cast<uint32_t>(head_.size()) - 1;
+    return q < static_cast<double>(last) ? (q > 0.0 ? static_cast<uint32_t>(q) : 0u) : last;
+  }
+  void link(uint32_t i, uint32_t b, double t) {
+    Entry& e = entry_[i];
+    e.where = b;
+    e.time = t;
+    e.prev = kNone;
+    e.next = head_[b];
+    if (e.next != kNone) entry_[e.next].prev = i;
+    head_[b] = i;
+  }
+  void unlink(uint32_t i, uint32_t b) {
+    const Entry& e = entry_[i];
+    if (e.prev != kNone) entry_[e.prev].next = e.next;
+    else head_[b] = e.next;
+    if (e.next != kNone) entry_[e.next].prev = e.prev;
+  }
+  // Pours the next non-empty buckets into the empty heap.
+  void refill() {
+    const uint32_t last = static_cast<uint32_t>(head_.size()) - 1;
+    while (size_ == 0 && current_ < last) {
+      ++current_;
+      for (uint32_t i = head_[current_]; i != kNone;) {
+        const uint32_t next = entry_[i].next;
+        push(i, entry_[i].time);
+        i = next;
+      }
+      head_[current_] = kNone;
+    }
+  }
+
+  void place(uint32_t h) { entry_[heap_[h].i].where = kInHeap | h; }
+  void push(uint32_t i, double t) {
+    const uint32_t h = size_++;
+    heap_[h] = {t, i};
+    up(h);
+  }
   void remove(uint32_t h) {
-    place_[heap_[h].i] = kAbsent;
+    entry_[heap_[h].i].where = kAbsent;
     const Node last = heap_[--size_];
     heap_[size_] = Node{kInf, 0};  // beyond the end every slot reads +inf: a child never chosen
     if (h == size_) return;
     const double old = heap_[h].t;
     heap_[h] = last;
-    place_[last.i] = h;
+    place(h);
     if (last.t < old) up(h);
     else down(h);
   }
@@ -192,18 +276,18 @@ class EventHeap {
       const uint32_t parent = (h - 1) / kArity;
       if (!(node.t < heap_[parent].t)) break;
       heap_[h] = heap_[parent];
-      place_[heap_[h].i] = h;
+      place(h);
       h = parent;
     }
     heap_[h] = node;
-    place_[node.i] = h;
+    place(h);
   }
   // Moves the node at h down to its place. Bottom-up (Wegener 1993): the node's place is on the
   // path of smallest children, after the children smaller than it (a prefix of the path, since
   // times grow along it). The path is followed to a leaf without comparing against the node,
   // then the node climbs back over the children that are not smaller than it: the same place as
-  // the usual sift-down (so the same heap, ties included), without the branch at every level
-  // that a node which goes deep makes hard to predict.
+  // the usual sift-down, without the branch at every level that a node which goes deep makes hard
+  // to predict.
   void down(uint32_t h) {
     const uint32_t n = size_;
     const Node node = heap_[h];
@@ -220,23 +304,27 @@ class EventHeap {
       const double t23 = c[3].t < c[2].t ? c[3].t : c[2].t;
       const uint32_t m = t23 < t01 ? m23 : m01;
       heap_[h] = heap_[m];
-      place_[heap_[h].i] = h;
+      place(h);
       h = m;
     }
     while (h > top) {
       const uint32_t parent = (h - 1) / kArity;
       if (heap_[parent].t < node.t) break;
       heap_[h] = heap_[parent];
-      place_[heap_[h].i] = h;
+      place(h);
       h = parent;
     }
     heap_[h] = node;
-    place_[node.i] = h;
+    place(h);
   }
+
+  std::vector<Entry> entry_;  // by particle
   std::vector<Node> storage_;
   Node* heap_ = nullptr;
   uint32_t size_ = 0;
-  std::vector<uint32_t> place_;
+  std::vector<uint32_t> head_;  // first particle of each bucket's list
+  double per_time_ = 0.0;       // buckets per unit of step time
+  uint32_t current_ = 0;
 };
 
 // Particles bucketed into a uniform grid of cells at least `range` on a side (row-major cells,
@@ -433,7 +521,7 @@ struct CollisionEngine::Impl {
   // particle's slot >= 0, a wall -(1 + wall index), kNoPartner with time +inf).
   std::vector<double> event_time;
   std::vector<int32_t> event_partner;
-  EventHeap calendar;
+  EventCalendar calendar;
   std::vector<uint32_t> touched;          // slots with cold[].step_collisions > 0
 
   CellList cells;
@@ -1093,7 +1181,7 @@ struct CollisionEngine::Impl {
     }
     for (uint32_t i = 0; i < n; ++i)
       if (who[i] == kNoPartner) when_i[i] = kInf;
-    calendar.build(event_time);
+    calendar.build(event_time, dt);
     counters.events_scheduled += n;
   }
 
