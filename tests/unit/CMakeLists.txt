@@ -32,5 +32,9 @@ endif()
 # (time tables, jets), probe interpolation and probes.csv.
 hsdpm_add_gtest(hsdpm_unit_gas SOURCES test_gas_grid.cpp test_gas_boundary.cpp test_gas_probes.cpp LABELS unit)
 
+# The collision engine's calendar of a step's events (a private header of the engine).
+hsdpm_add_gtest(hsdpm_unit_event_calendar SOURCES test_event_calendar.cpp LABELS unit)
+target_include_directories(hsdpm_unit_event_calendar PRIVATE "${PROJECT_SOURCE_DIR}/core/src")
+
 # The void fraction of the gas cells from particle positions (exact disc-cell overlaps, issue 5).
 hsdpm_add_gtest(hsdpm_unit_void_fraction SOURCES void_fraction_test.cpp LABELS unit)
