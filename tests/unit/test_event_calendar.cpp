@@ -59,6 +59,14 @@ int run_step(EventCalendar& calendar, std::vector<double>& time, double dt, Coun
   return taken;
 }
 
+// One step of a calendar made for it.
+template <class Draw>
+int run_fresh_step(std::vector<double>& time, double dt, CounterRng& rng, Draw&& draw, int operations) {
+  EventCalendar calendar;
+  calendar.reset(static_cast<uint32_t>(time.size()));
+  return run_step(calendar, time, dt, rng, draw, operations);
+}
+
 TEST(EventCalendar, TopIsTheEarliestEventForTimesSpreadOverTheStep) {
   const double dt = 1e-4;
   CounterRng rng(5, 0, 0);
@@ -69,9 +77,7 @@ TEST(EventCalendar, TopIsTheEarliestEventForTimesSpreadOverTheStep) {
     const double u = rng.uniform();
     return u < 0.1 ? kNever : u < 0.15 ? dt : now + (dt - now) * rng.uniform();
   };
-  EventCalendar calendar;
-  calendar.reset(static_cast<uint32_t>(time.size()));
-  EXPECT_EQ(run_step(calendar, time, dt, rng, later, 20000), 20000);
+  EXPECT_EQ(run_fresh_step(time, dt, rng, later, 20000), 20000);
 }
 
 TEST(EventCalendar, TopIsTheEarliestEventForClusteredAndEqualTimes) {
@@ -89,9 +95,7 @@ TEST(EventCalendar, TopIsTheEarliestEventForClusteredAndEqualTimes) {
     const double u = rng.uniform();
     return u < 0.3 ? now : u < 0.9 ? now + 1e-9 * dt * rng.uniform() : now + (dt - now) * rng.uniform();
   };
-  EventCalendar calendar;
-  calendar.reset(static_cast<uint32_t>(time.size()));
-  EXPECT_EQ(run_step(calendar, time, dt, rng, soon, 20000), 20000);
+  EXPECT_EQ(run_fresh_step(time, dt, rng, soon, 20000), 20000);
 }
 
 TEST(EventCalendar, AnEventMayMoveToAnEarlierBucketThanTheTops) {
@@ -102,9 +106,7 @@ TEST(EventCalendar, AnEventMayMoveToAnEarlierBucketThanTheTops) {
   std::vector<double> time(500);
   for (double& t : time) t = dt * rng.uniform();
   const auto anywhere = [&](double) { return rng.uniform() < 0.05 ? kNever : dt * rng.uniform(); };
-  EventCalendar calendar;
-  calendar.reset(static_cast<uint32_t>(time.size()));
-  EXPECT_EQ(run_step(calendar, time, dt, rng, anywhere, 5000), 5000);
+  EXPECT_EQ(run_fresh_step(time, dt, rng, anywhere, 5000), 5000);
 }
 
 TEST(EventCalendar, ReusedFromStepToStepWithFewerOrMoreEvents) {

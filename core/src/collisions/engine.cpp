@@ -298,9 +298,10 @@ struct CollisionEngine::Impl {
   std::vector<double> build_x, build_y;  // positions at the last build
   bool lists_valid = false;
 
-  // The collision list: earliest event of each particle within the step (time, partner: a
-  // particle's slot >= 0, a wall -(1 + wall index), kNoPartner with time +inf).
-  std::vector<double> event_time;
+  // The collision list: earliest event of each particle within the step, its partner here (a
+  // particle's slot >= 0, a wall -(1 + wall index), kNoPartner if none) and its time in the
+  // calendar. sweep_time is the sweep's scratch, from which the calendar is built.
+  std::vector<double> sweep_time;
   std::vector<int32_t> event_partner;
   detail::EventCalendar calendar;
   std::vector<uint32_t> touched;          // slots with cold[].step_collisions > 0
@@ -327,7 +328,7 @@ struct CollisionEngine::Impl {
     order.resize(n);
     slot_of.resize(n);
     for (uint32_t i = 0; i < n; ++i) order[i] = slot_of[i] = i;
-    event_time.assign(n, kInf);
+    sweep_time.assign(n, kInf);
     event_partner.assign(n, kNoPartner);
     calendar.reset(n);
     for (int k = 0; k < kDim; ++k)
@@ -616,7 +617,6 @@ struct CollisionEngine::Impl {
       best = kInf;
       partner = kNoPartner;
     }
-    event_time[i] = best;
     event_partner[i] = partner;
     calendar.set(i, best);
     ++counters.events_scheduled;
@@ -929,9 +929,9 @@ struct CollisionEngine::Impl {
     static_assert(kDim == 2, "the sweep is written out for 2D");
     const uint32_t n = static_cast<uint32_t>(p.size());
     const Hot* h = hot.data();
-    double* when_i = event_time.data();
+    double* when_i = sweep_time.data();
     int32_t* who = event_partner.data();
-    std::fill(event_time.begin(), event_time.end(), dt);  // "nothing until dt"
+    std::fill(sweep_time.begin(), sweep_time.end(), dt);  // "nothing until dt"
     std::fill(event_partner.begin(), event_partner.end(), kNoPartner);
     const double bound = kGapBound * dt;
     const V2 half = V2::make(image.half[0], image.half[1]), neg_half = V2::splat(0.0) - half;
@@ -962,7 +962,7 @@ struct CollisionEngine::Impl {
     }
     for (uint32_t i = 0; i < n; ++i)
       if (who[i] == kNoPartner) when_i[i] = kInf;
-    calendar.build(event_time, dt);
+    calendar.build(sweep_time, dt);
     counters.events_scheduled += n;
   }
 

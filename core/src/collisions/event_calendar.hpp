@@ -32,6 +32,10 @@ namespace hsdpm::detail {
 class EventCalendar {
  public:
   static constexpr double kNever = std::numeric_limits<double>::infinity();
+  EventCalendar() = default;
+  // heap_ points into storage_: a copy would order the original's heap.
+  EventCalendar(const EventCalendar&) = delete;
+  EventCalendar& operator=(const EventCalendar&) = delete;
   // Room for n particles (each is in the calendar at most once).
   void reset(uint32_t n) {
     entry_.assign(n, Entry{kNever, kNone, kNone, kAbsent});
