@@ -295,7 +295,7 @@ struct CollisionEngine::Impl {
   // The same pairs once each (j > i), for the sweep at the start of a step.
   std::vector<uint32_t> half_start;
   std::vector<uint32_t> half_nbr;
-  std::vector<double> build_x, build_y;  // positions at the last build
+  std::vector<double> build_x, build_y;  // positions at the last build, in Particles' order
   bool lists_valid = false;
 
   // The collision list: earliest event of each particle within the step, its partner here (a
@@ -328,6 +328,8 @@ struct CollisionEngine::Impl {
     order.resize(n);
     slot_of.resize(n);
     for (uint32_t i = 0; i < n; ++i) order[i] = slot_of[i] = i;
+    build_x.assign(n, 0.0);
+    build_y.assign(n, 0.0);
     sweep_time.assign(n, kInf);
     event_partner.assign(n, kNoPartner);
     calendar.reset(n);
@@ -349,14 +351,34 @@ struct CollisionEngine::Impl {
   }
 
   // Reads the particles into the packed state, in slot order. The loop runs over Particles in its
-  // own order (sequential reads, one scattered 64-byte write per particle).
+  // own order (sequential reads, one scattered 64-byte write per particle), and finds on the way
+  // what the list test of ensure_lists needs, the fastest speed and the largest displacement since
+  // the last build (build_x, build_y are in the same order), instead of a second pass over all
+  // the records.
   void load_hot() {
     const uint32_t n = static_cast<uint32_t>(p.size());
     hot.resize(n);
     const double *x = p.r[0].data(), *y = p.r[1].data(), *vx = p.v[0].data(), *vy = p.v[1].data();
     const double *radius = p.radius.data(), *w = p.w[0].data(), *t_last = p.t_last_collision.data();
-    for (uint32_t i = 0; i < n; ++i) hot[slot_of[i]] = {x[i], y[i], vx[i], vy[i], 0.0, radius[i], w[i], t_last[i]};
+    const double *bx = build_x.data(), *by = build_y.data();
+    Hot* h = hot.data();
+    const uint32_t* slot = slot_of.data();
+    double max_v2 = 0.0, max_d2 = 0.0;
+    for (uint32_t i = 0; i < n; ++i) {
+      h[slot[i]] = {x[i], y[i], vx[i], vy[i], 0.0, radius[i], w[i], t_last[i]};
+      const double v2 = vx[i] * vx[i] + vy[i] * vy[i];
+      double dr[2] = {x[i] - bx[i], y[i] - by[i]};
+      image.wrap(dr);
+      const double d2 = dr[0] * dr[0] + dr[1] * dr[1];
+      max_v2 = v2 > max_v2 ? v2 : max_v2;
+      max_d2 = d2 > max_d2 ? d2 : max_d2;
+    }
+    loaded_max_v2 = max_v2;
+    loaded_max_d2 = max_d2;
   }
+  // Of the last load_hot: the largest squared speed [m^2 s^-2] and squared displacement since the
+  // last list build [m^2] (meaningless while !lists_valid).
+  double loaded_max_v2 = 0.0, loaded_max_d2 = 0.0;
 
   // Moves every particle to the end of the step, wraps periodic positions and writes the packed
   // state back to Particles.
@@ -503,12 +525,9 @@ struct CollisionEngine::Impl {
         nbr[fill[i]++] = j;
         nbr[fill[j]++] = i;
       }
-    build_x.resize(n);
-    build_y.resize(n);
-    for (uint32_t m = 0; m < n; ++m) {
-      build_x[m] = h[m].x;
-      build_y[m] = h[m].y;
-    }
+    // The lists are built at step time 0, where every position is the one just loaded.
+    build_x = p.r[0];
+    build_y = p.r[1];
     lists_valid = true;
     ++counters.neighbor_rebuilds;
   }
@@ -527,42 +546,31 @@ struct CollisionEngine::Impl {
   // Rebuilds the lists unless they hold for this step: no particle may have moved more than
   // skin / 2 since the build by the end of it, flying at most speed_limit.
   void ensure_lists(double dt, double speed_floor) {
-    const uint32_t n = static_cast<uint32_t>(p.size());
-    double max_v2 = 0.0, max_d2 = 0.0;
-    const Hot* h = hot.data();
-    if (lists_valid) {
-      for (uint32_t k = 0; k < n; ++k) {
-        double dr[2] = {h[k].x - build_x[k], h[k].y - build_y[k]};
-        image.wrap(dr);
-        max_d2 = std::max(max_d2, dr[0] * dr[0] + dr[1] * dr[1]);
-        max_v2 = std::max(max_v2, h[k].vx * h[k].vx + h[k].vy * h[k].vy);
-      }
-    } else {
-      for (uint32_t k = 0; k < n; ++k) max_v2 = std::max(max_v2, h[k].vx * h[k].vx + h[k].vy * h[k].vy);
-    }
-    const double v_max = std::max(std::sqrt(max_v2), speed_floor);
+    const double v_max = std::max(std::sqrt(loaded_max_v2), speed_floor);
     speed_limit = kSpeedMargin * v_max;
-    if (!lists_valid || std::sqrt(max_d2) + speed_limit * dt >= 0.5 * list_skin) rebuild_neighbor_lists(dt, v_max);
+    if (!lists_valid || std::sqrt(loaded_max_d2) + speed_limit * dt >= 0.5 * list_skin)
+      rebuild_neighbor_lists(dt, v_max);
   }
 
   // ---- event prediction ----
 
   // Earliest wall contact of particle i after step time t, if before *best; skips wall `except`.
+  // Without branches on the direction of flight: its sign is random in a bed, and this runs for
+  // every particle in every sweep (branches here were 5% of the slugging bed's time in perf).
   void earliest_wall(uint32_t i, double t, int except, double* best, int32_t* partner) const {
+    const Hot& h = hot[i];
     for (int k = 0; k < kDim; ++k) {
       if (s.periodic[k]) continue;
-      const Hot& h = hot[i];
       const double v = k == 0 ? h.vx : h.vy;
-      if (v == 0.0) continue;
-      const int wall = v < 0.0 ? 2 * k : 2 * k + 1;
-      if (wall == except) continue;
+      const bool down = v < 0.0;
+      const int wall = down ? 2 * k : 2 * k + 1;
       const double x = (k == 0 ? h.x : h.y) + v * (t - h.t);
-      const double gap = v < 0.0 ? x - h.radius : s.box[k] - x - h.radius;
-      const double when = t + (gap <= 0.0 ? 0.0 : gap / std::abs(v));
-      if (when < *best) {
-        *best = when;
-        *partner = -(1 + wall);
-      }
+      const double gap = down ? x - h.radius : s.box[k] - x - h.radius;
+      // v = 0 gives 0/0 or gap/0 here, and is never taken.
+      const double when = t + (gap <= 0.0 ? 0.0 : gap) / std::abs(v);
+      const bool take = (when < *best) & (v != 0.0) & (wall != except);
+      *best = take ? when : *best;
+      *partner = take ? -(1 + wall) : *partner;
     }
   }
 
