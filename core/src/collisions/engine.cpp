@@ -11,8 +11,9 @@
 //    have one, ordered by those times. After a collision the two partners, and every neighbour
 //    whose stored partner was one of them, predict their earliest event again; the calendar holds
 //    no stale events;
-//  - particle states are delayed: a particle's position is stored at its own local time within
-//    the step and only brought forward when it collides or the step ends;
+//  - particle states are delayed: a particle's flight within the step is stored as a straight
+//    line (the point it passes at step time 0 and its velocity), so that nothing is moved until
+//    the step ends; a collision changes a line, not a position;
 //  - the engine works on its own copy of the particle state, sorted by cell (cells along a Morton
 //    curve) whenever the Verlet neighbour list (built from a cell list, with a skin) is rebuilt,
 //    so that neighbours are close in memory; Particles keeps its index order, is read at the
@@ -269,25 +270,30 @@ struct CollisionEngine::Impl {
   std::vector<uint32_t> order;
   std::vector<uint32_t> slot_of;
 
-  // The packed copy of what every prediction reads (position, velocity, local time, radius) and,
-  // in the same 64-byte record, what a collision changes besides the velocity (spin, time of the
-  // last collision), so that visiting a neighbour touches exactly one cache line and a collision
-  // one line per body plus its Cold record. Loaded from Particles at the start of a step; the
-  // positions and velocities are written back at its end, spins and clocks only for the particles
-  // that collided (nothing else changes them within a step).
-  struct alignas(64) Hot {
-    double x, y, vx, vy, t, radius, w, t_last;
+  // What every prediction reads of a neighbour, packed: its flight within the step as the position
+  // it would have had at step time 0 on its current straight line, and its velocity, so that its
+  // position at step time t is x + vx t. There is no local clock to store: a collision at t that
+  // changes the velocity by dv moves the line's origin by -dv t instead. 32 bytes, two records
+  // per cache line: on the 40,000-particle bubble bed the neighbours' records were the largest
+  // source of L2 misses when they were 64-byte records holding a clock, the radius, the spin and
+  // the last collision time as well. Loaded from Particles at the start of a step; positions and
+  // velocities are written back at its end.
+  struct alignas(32) Hot {
+    double x, y, vx, vy;
   };
-  static_assert(sizeof(Hot) == 64 && kDim == 2 && kSpin == 1, "the packed record is written out for 2D");
+  static_assert(sizeof(Hot) == 32 && kDim == 2 && kSpin == 1, "the packed record is written out for 2D");
   std::vector<Hot> hot;
   std::vector<Hot> hot_scratch;
-  // What a collision reads besides Hot: one 32-byte record per slot, the constants gathered from
-  // Particles at every list build, and the slot's collisions in this step.
+  std::vector<double> radius_of;  // by slot, gathered at every list build
+  // What a collision reads besides Hot: the inverse mass and moment of inertia, the spin and the
+  // time of the last collision, loaded at the start of every step (the caller may set spins
+  // between steps); spins and clocks are written back for the particles that collided.
   struct Cold {
-    double inv_m, inv_i, mass;
-    uint32_t step_collisions, pad;
+    double inv_m, inv_i, w, t_last;
   };
   std::vector<Cold> cold;
+  std::vector<Cold> cold_scratch;
+  std::vector<uint32_t> step_collisions;  // by slot: collisions in this step
 
   // Verlet lists, CSR: neighbours of i are nbr[nbr_start[i] .. nbr_start[i + 1]), both directions.
   std::vector<uint32_t> nbr_start;
@@ -304,7 +310,7 @@ struct CollisionEngine::Impl {
   std::vector<double> sweep_time;
   std::vector<int32_t> event_partner;
   detail::EventCalendar calendar;
-  std::vector<uint32_t> touched;          // slots with cold[].step_collisions > 0
+  std::vector<uint32_t> touched;          // slots with step_collisions > 0
 
   CellList cells;
 
@@ -330,6 +336,7 @@ struct CollisionEngine::Impl {
     for (uint32_t i = 0; i < n; ++i) order[i] = slot_of[i] = i;
     build_x.assign(n, 0.0);
     build_y.assign(n, 0.0);
+    step_collisions.assign(n, 0);
     sweep_time.assign(n, kInf);
     event_partner.assign(n, kNoPartner);
     calendar.reset(n);
@@ -351,7 +358,7 @@ struct CollisionEngine::Impl {
   }
 
   // Reads the particles into the packed state, in slot order. The loop runs over Particles in its
-  // own order (sequential reads, one scattered 64-byte write per particle), and finds on the way
+  // own order (sequential reads, two scattered 32-byte writes per particle), and finds on the way
   // what the list test of ensure_lists needs, the fastest speed and the largest displacement since
   // the last build (build_x, build_y are in the same order), instead of a second pass over all
   // the records.
@@ -359,13 +366,17 @@ struct CollisionEngine::Impl {
     const uint32_t n = static_cast<uint32_t>(p.size());
     hot.resize(n);
     const double *x = p.r[0].data(), *y = p.r[1].data(), *vx = p.v[0].data(), *vy = p.v[1].data();
-    const double *radius = p.radius.data(), *w = p.w[0].data(), *t_last = p.t_last_collision.data();
+    const double *inv_m = p.inv_mass.data(), *inv_i = p.inv_inertia.data(), *w = p.w[0].data();
+    const double* t_last = p.t_last_collision.data();
     const double *bx = build_x.data(), *by = build_y.data();
+    cold.resize(n);
     Hot* h = hot.data();
+    Cold* c = cold.data();
     const uint32_t* slot = slot_of.data();
     double max_v2 = 0.0, max_d2 = 0.0;
     for (uint32_t i = 0; i < n; ++i) {
-      h[slot[i]] = {x[i], y[i], vx[i], vy[i], 0.0, radius[i], w[i], t_last[i]};
+      h[slot[i]] = {x[i], y[i], vx[i], vy[i]};
+      c[slot[i]] = {inv_m[i], inv_i[i], w[i], t_last[i]};
       const double v2 = vx[i] * vx[i] + vy[i] * vy[i];
       double dr[2] = {x[i] - bx[i], y[i] - by[i]};
       image.wrap(dr);
@@ -386,10 +397,8 @@ struct CollisionEngine::Impl {
     const uint32_t n = static_cast<uint32_t>(p.size());
     for (uint32_t k = 0; k < n; ++k) {
       Hot& h = hot[k];
-      const double lag = dt - h.t;
-      h.x += h.vx * lag;
-      h.y += h.vy * lag;
-      h.t = 0.0;
+      h.x += h.vx * dt;
+      h.y += h.vy * dt;
     }
     // A particle moves less than a box length in a step: one shift puts it back in [0, box).
     if (s.periodic[0]) {
@@ -419,21 +428,25 @@ struct CollisionEngine::Impl {
     std::fill(p.t_local.begin(), p.t_local.end(), 0.0);
     for (uint32_t i : touched) {
       const uint32_t o = order[i];
-      p.w[0][o] = hot[i].w;
-      p.t_last_collision[o] = hot[i].t_last;
-      p.collisions[o] += cold[i].step_collisions;
+      p.w[0][o] = cold[i].w;
+      p.t_last_collision[o] = cold[i].t_last;
+      p.collisions[o] += step_collisions[i];
     }
   }
 
-  // Brings particle i's delayed state forward to step time t.
-  void move_to(uint32_t i, double t) {
+  // Coordinate q of slot i's position at step time t.
+  double position_at(uint32_t i, int q, double t) const {
+    const Hot& h = hot[i];
+    return q == 0 ? h.x + h.vx * t : h.y + h.vy * t;
+  }
+  // Slot i's velocity component q becomes u at step time t: the line's origin moves so that the
+  // position at t stays where it is.
+  void set_velocity(uint32_t i, int q, double u, double t) {
     Hot& h = hot[i];
-    const double lag = t - h.t;
-    if (lag != 0.0) {
-      h.x += h.vx * lag;
-      h.y += h.vy * lag;
-    }
-    h.t = t;
+    double& x = q == 0 ? h.x : h.y;
+    double& v = q == 0 ? h.vx : h.vy;
+    x += (v - u) * t;
+    v = u;
   }
 
   // ---- neighbour lists ----
@@ -455,19 +468,22 @@ struct CollisionEngine::Impl {
     // cells follow each other along a Morton curve, so that the cells around any cell, and the
     // particles in them, are close in memory.
     hot_scratch.resize(n);
+    cold_scratch.resize(n);
     std::vector<uint32_t> new_order(n);
     for (uint32_t m = 0; m < n; ++m) {
       const uint32_t old = cells.cell_items[m];
       hot_scratch[m] = hot[old];
+      cold_scratch[m] = cold[old];
       new_order[m] = order[old];
     }
     hot.swap(hot_scratch);
+    cold.swap(cold_scratch);
     order.swap(new_order);
-    cold.resize(n);
+    radius_of.resize(n);
     for (uint32_t m = 0; m < n; ++m) {
       const uint32_t o = order[m];
       slot_of[o] = m;
-      cold[m] = {p.inv_mass[o], p.inv_inertia[o], p.mass[o], 0, 0};
+      radius_of[m] = p.radius[o];
     }
 
     // Each pair once, from its lower slot: cells earlier in the traversal hold only lower slots,
@@ -475,6 +491,7 @@ struct CollisionEngine::Impl {
     // side is found from the earlier of its two cells). The half list comes out in slot order;
     // the full list is scattered from it.
     const Hot* h = hot.data();
+    const double* radius = radius_of.data();
     half_start.assign(n + 1, 0);
     const V2 half = V2::make(image.half[0], image.half[1]), neg_half = V2::splat(0.0) - half;
     const V2 box = V2::make(image.box[0], image.box[1]);
@@ -495,14 +512,14 @@ struct CollisionEngine::Impl {
       uint32_t* out = half_nbr.data();
       for (uint32_t i = cells.begin(c); i < cells.end(c); ++i) {
         const V2 ri_pos = V2::load(&h[i].x);
-        const double reach = h[i].radius + skin_now;
+        const double reach = radius[i] + skin_now;
         for (int m = 0; m < count; ++m) {
           const uint32_t first = around[m] == c ? i + 1 : cells.begin(around[m]);
           const uint32_t last = cells.end(around[m]);
           for (uint32_t j = first; j < last; ++j) {
             V2 dr = ri_pos - V2::load(&h[j].x);
             dr = dr.wrapped(half, neg_half, box);
-            const double range = reach + h[j].radius;
+            const double range = reach + radius[j];
             out[len] = j;
             len += (dr * dr).sum() < range * range;
           }
@@ -564,8 +581,9 @@ struct CollisionEngine::Impl {
       const double v = k == 0 ? h.vx : h.vy;
       const bool down = v < 0.0;
       const int wall = down ? 2 * k : 2 * k + 1;
-      const double x = (k == 0 ? h.x : h.y) + v * (t - h.t);
-      const double gap = down ? x - h.radius : s.box[k] - x - h.radius;
+      const double x = (k == 0 ? h.x : h.y) + v * t;
+      const double r = radius_of[i];
+      const double gap = down ? x - r : s.box[k] - x - r;
       // v = 0 gives 0/0 or gap/0 here, and is never taken.
       const double when = t + (gap <= 0.0 ? 0.0 : gap) / std::abs(v);
       const bool take = (when < *best) & (v != 0.0) & (wall != except);
@@ -588,9 +606,10 @@ struct CollisionEngine::Impl {
     double best = kInf;
     int32_t partner = kNoPartner;
     const Hot& hi = hot[i];
-    const V2 vi = V2::load(&hi.vx);
-    const V2 ri_pos = V2::load(&hi.x) + vi * V2::splat(t - hi.t);
-    const double ri = hi.radius;
+    const V2 vi = V2::load(&hi.vx), at_t = V2::splat(t);
+    const V2 ri_pos = V2::load(&hi.x) + vi * at_t;
+    const double ri = radius_of[i];
+    const double* radius = radius_of.data();
     const V2 half = V2::make(image.half[0], image.half[1]), neg_half = V2::splat(0.0) - half;
     const V2 box = V2::make(image.box[0], image.box[1]);
     // The horizon stays the rest of the step. Shrinking it to the earliest event found so far
@@ -603,11 +622,11 @@ struct CollisionEngine::Impl {
       const uint32_t j = nbr[a];
       const Hot& hj = h[j];
       const V2 vj = V2::load(&hj.vx);
-      V2 dr = ri_pos - (V2::load(&hj.x) + vj * V2::splat(t - hj.t));
+      V2 dr = ri_pos - (V2::load(&hj.x) + vj * at_t);
       if constexpr (kPeriodic) dr = dr.wrapped(half, neg_half, box);
       const V2 dv = vi - vj;
       const double b = (dr * dv).sum();
-      const double sigma = ri + hj.radius;
+      const double sigma = ri + radius[j];
       const double gap = (dr * dr).sum() - sigma * sigma;
       // Close enough to meet within the horizon (see kGapBound); one comparison, which also
       // rejects every receding pair that does not overlap (b >= 0 and gap > 0); the root rejects
@@ -653,12 +672,6 @@ struct CollisionEngine::Impl {
     }
   }
 
-  // Coordinate q of slot j's delayed position brought to step time t, without moving it.
-  double position_at(uint32_t j, int q, double t) const {
-    const Hot& h = hot[j];
-    return q == 0 ? h.x + h.vx * (t - h.t) : h.y + h.vy * (t - h.t);
-  }
-
   // ---- jammed rows ----
 
   // A particle has collided kJamCheck times in this step: is it part of a jammed row? Binary
@@ -683,9 +696,6 @@ struct CollisionEngine::Impl {
   bool jammed_row(uint32_t i, int k, double t) {
     const double tol = kJamSlack * s.box[k];
     const uint32_t n = static_cast<uint32_t>(p.size());
-    // Positions at t computed here, not by move_to: looking must not change the delayed states
-    // (a move in two parts rounds differently), so that a bed without a jam runs exactly as if
-    // nobody had looked.
     const auto at = [&](uint32_t j, int q) { return position_at(j, q, t); };
     double slack = 0.0;
     jam_members.assign(1, i);
@@ -694,7 +704,7 @@ struct CollisionEngine::Impl {
       uint32_t cur = i;
       for (;;) {
         const double x = at(cur, k);
-        const double wall_gap = dir < 0 ? x - hot[cur].radius : s.box[k] - x - hot[cur].radius;
+        const double wall_gap = dir < 0 ? x - radius_of[cur] : s.box[k] - x - radius_of[cur];
         if (wall_gap <= tol) {
           slack += std::max(wall_gap, 0.0);
           break;
@@ -707,7 +717,7 @@ struct CollisionEngine::Impl {
           double dr[kDim] = {at(j, 0) - cx, at(j, 1) - cy};
           wrap_separation(dr);
           const double dist = std::sqrt(dr[0] * dr[0] + dr[1] * dr[1]);
-          const double gap = dist - hot[cur].radius - hot[j].radius;
+          const double gap = dist - radius_of[cur] - radius_of[j];
           if (gap <= tol && dir * dr[k] >= (1.0 - 5e-7) * dist && gap < next_gap) {
             next = j;
             next_gap = gap;
@@ -728,19 +738,18 @@ struct CollisionEngine::Impl {
   // whatever the order in which binary collisions would have tried. The walls take the momentum
   // along k; the other components and the spins do not change (frictionless: the normals are
   // along k to within 1e-3 rad, see jammed_row).
-  // The members are moved to step time t first. Returns false (and changes nothing) if the row
-  // was at rest along k already.
+  // Returns false (and changes nothing) if the row was at rest along k already.
   bool resolve_row(int k, double t) {
     double momentum = 0.0, energy = 0.0;
     bool moving = false;
     for (uint32_t j : jam_members) moving = moving || (k == 0 ? hot[j].vx : hot[j].vy) != 0.0;
     if (!moving) return false;
     for (uint32_t j : jam_members) {
-      move_to(j, t);
-      double& u = k == 0 ? hot[j].vx : hot[j].vy;
-      momentum -= cold[j].mass * u;
-      energy += 0.5 * cold[j].mass * u * u;
-      u = 0.0;
+      const double u = k == 0 ? hot[j].vx : hot[j].vy;
+      const double mass = p.mass[order[j]];
+      momentum -= mass * u;
+      energy += 0.5 * mass * u * u;
+      set_velocity(j, k, 0.0, t);
     }
     counters.energy_dissipated += energy;
     counters.wall_impulse[k] += momentum;
@@ -781,49 +790,48 @@ struct CollisionEngine::Impl {
     hsdpm_collision_body b{};
     b.inv_m = cold[i].inv_m;
     b.inv_i = cold[i].inv_i;
-    b.radius = hot[i].radius;
+    b.radius = radius_of[i];
     b.v[0] = hot[i].vx;
     b.v[1] = hot[i].vy;
-    b.w[2] = hot[i].w;
-    b.since_last = t_abs - hot[i].t_last;
+    b.w[2] = cold[i].w;
+    b.since_last = t_abs - cold[i].t_last;
     return b;
   }
 
-  double kinetic_energy(uint32_t i) const {
-    const double v2 = hot[i].vx * hot[i].vx + hot[i].vy * hot[i].vy;
-    const double w2 = hot[i].w * hot[i].w;
-    return 0.5 * cold[i].mass * v2 + 0.5 * w2 / cold[i].inv_i;
+  // Applies impulse J (on a; -J on b) at step time t at the contact with normal n (from b to a).
+  // Returns the kinetic energy the body gained, in closed form: v.J' + inv_m J'^2 / 2 for the
+  // impulse J' = sign J and w L + inv_I L^2 / 2 for the angular impulse L, without the division by
+  // inv_I and the cancellation of the energies before and after.
+  double apply_impulse(uint32_t i, double sign, const double* n, const double* J, double t) {
+    Cold& c = cold[i];
+    const double jx = sign * J[0], jy = sign * J[1];
+    const double vx = hot[i].vx, vy = hot[i].vy;
+    // L = (-R n) x (sign J), z component; the same for both bodies since n and J flip together.
+    const double L = -radius_of[i] * (n[0] * J[1] - n[1] * J[0]);
+    const double gained = vx * jx + vy * jy + 0.5 * c.inv_m * (jx * jx + jy * jy) + c.w * L + 0.5 * c.inv_i * L * L;
+    set_velocity(i, 0, vx + c.inv_m * jx, t);
+    set_velocity(i, 1, vy + c.inv_m * jy, t);
+    c.w += c.inv_i * L;
+    return gained;
   }
 
-  // Applies impulse J (on a; -J on b) at the contact with normal n (from b to a).
-  void apply_impulse(uint32_t i, double sign, const double* n, const double* J) {
-    const double inv_m = cold[i].inv_m, scale = -cold[i].inv_i * hot[i].radius;
-    hot[i].vx += sign * inv_m * J[0];
-    hot[i].vy += sign * inv_m * J[1];
-    // dw = inv_I (-R n) x (sign J); the same sign for both bodies since n and J flip together.
-    const double cross[3] = {n[1] * J[2] - n[2] * J[1], n[2] * J[0] - n[0] * J[2], n[0] * J[1] - n[1] * J[0]};
-    hot[i].w += scale * cross[2];
-  }
-
-  // For the guard's message: whether slot i (just moved to its collision time) is pinned between
+  // For the guard's message: whether slot i (colliding at step time t) is pinned between
   // two bodies on opposite sides that it touches without slack (gaps below kOverlapTolerance of
   // the sum of radii), a jam that binary collisions cannot bring to rest and resolve_jam did not
   // (one that is not a straight row from wall to wall, or the guard below kJamCheck), and whether
   // the box is an exact multiple of the largest diameter in that direction. Empty if not pinned.
-  std::string jam_note(uint32_t i) const {
+  std::string jam_note(uint32_t i, double t) const {
     struct Contact {
       double n[kDim];
       std::string name;
     };
     std::vector<Contact> contacts;
-    const Hot& hi = hot[i];
-    const double t = hi.t;
+    const double xi = position_at(i, 0, t), yi = position_at(i, 1, t), ri = radius_of[i];
     for (uint32_t a = nbr_start[i]; a < nbr_start[i + 1]; ++a) {
       const uint32_t j = nbr[a];
-      const Hot& hj = hot[j];
-      double dr[kDim] = {hi.x - position_at(j, 0, t), hi.y - position_at(j, 1, t)};
+      double dr[kDim] = {xi - position_at(j, 0, t), yi - position_at(j, 1, t)};
       wrap_separation(dr);
-      const double dist = std::sqrt(dr[0] * dr[0] + dr[1] * dr[1]), sigma = hi.radius + hj.radius;
+      const double dist = std::sqrt(dr[0] * dr[0] + dr[1] * dr[1]), sigma = ri + radius_of[j];
       if (std::abs(dist - sigma) <= kOverlapTolerance * sigma)
         contacts.push_back({{dr[0] / dist, dr[1] / dist}, "particle " + std::to_string(order[j])});
     }
@@ -831,10 +839,10 @@ struct CollisionEngine::Impl {
                                               "the wall y = height"};
     for (int k = 0; k < kDim; ++k) {
       if (s.periodic[k]) continue;
-      const double x = k == 0 ? hi.x : hi.y;
+      const double x = k == 0 ? xi : yi;
       for (int side = 0; side < 2; ++side) {
-        const double gap = side == 0 ? x - hi.radius : s.box[k] - x - hi.radius;
-        if (std::abs(gap) > kOverlapTolerance * 2.0 * hi.radius) continue;
+        const double gap = side == 0 ? x - ri : s.box[k] - x - ri;
+        if (std::abs(gap) > kOverlapTolerance * 2.0 * ri) continue;
         Contact c{{0.0, 0.0}, wall_names[2 * k + side]};
         c.n[k] = side == 0 ? 1.0 : -1.0;
         contacts.push_back(c);
@@ -861,23 +869,22 @@ struct CollisionEngine::Impl {
     return note.str();
   }
 
-  void count_collision(uint32_t i, double t_abs) {
-    hot[i].t_last = t_abs;
-    if (cold[i].step_collisions++ == 0) touched.push_back(i);
-    if (cold[i].step_collisions > s.max_collisions_per_particle_step) {
+  void count_collision(uint32_t i, double t, double t_abs) {
+    cold[i].t_last = t_abs;
+    if (step_collisions[i]++ == 0) touched.push_back(i);
+    if (step_collisions[i] > s.max_collisions_per_particle_step) {
       const uint32_t o = order[i];
       std::ostringstream msg;
       msg << "particle " << o << " collided more than " << s.max_collisions_per_particle_step
           << " times in the step ending at t = " << t_abs
           << " s (collisions.max_collisions_per_particle_step); this is inelastic collapse or a "
              "particle trapped by round-off: raise collisions.contact_duration (TC model) or the limit"
-          << jam_note(i);
+          << jam_note(i, t);
       throw RunError(msg.str());
     }
   }
 
   void collide(uint32_t a, int32_t partner, double t, double t_abs) {
-    move_to(a, t);
     hsdpm_collision_input in{};
     in.hdr = HSDPM_HEADER_INIT(hsdpm_collision_input, HSDPM_TYPE_COLLISION_INPUT);
     hsdpm_collision_output out{};
@@ -885,7 +892,6 @@ struct CollisionEngine::Impl {
     in.a = body(a, t_abs);
     const bool wall = partner < 0;
     uint32_t b = 0;
-    double energy_before = kinetic_energy(a);
     if (wall) {
       const int w = -partner - 1, k = w / 2;
       in.flags = HSDPM_COLLISION_WALL;
@@ -893,9 +899,8 @@ struct CollisionEngine::Impl {
       in.b = hsdpm_collision_body{0.0, 0.0, 0.0, {0, 0, 0}, {0, 0, 0}, kInf};
     } else {
       b = static_cast<uint32_t>(partner);
-      move_to(b, t);
-      energy_before += kinetic_energy(b);
-      double dr[kDim] = {hot[a].x - hot[b].x, hot[a].y - hot[b].y}, norm = 0.0;
+      double dr[kDim] = {position_at(a, 0, t) - position_at(b, 0, t), position_at(a, 1, t) - position_at(b, 1, t)};
+      double norm = 0.0;
       wrap_separation(dr);
       for (int k = 0; k < kDim; ++k) norm += dr[k] * dr[k];
       norm = std::sqrt(norm);
@@ -909,19 +914,17 @@ struct CollisionEngine::Impl {
       ++counters.tc_elastic;
     }
     (wall ? pw_model : pp_model).resolve(in, out);
-    apply_impulse(a, 1.0, in.n, out.impulse);
-    double energy_after = kinetic_energy(a);
-    count_collision(a, t_abs);
+    double gained = apply_impulse(a, 1.0, in.n, out.impulse, t);
+    count_collision(a, t, t_abs);
     if (wall) {
       for (int k = 0; k < kDim; ++k) counters.wall_impulse[k] += out.impulse[k];
       ++counters.collisions_particle_wall;
     } else {
-      apply_impulse(b, -1.0, in.n, out.impulse);
-      energy_after += kinetic_energy(b);
-      count_collision(b, t_abs);
+      gained += apply_impulse(b, -1.0, in.n, out.impulse, t);
+      count_collision(b, t, t_abs);
       ++counters.collisions_particle_particle;
     }
-    counters.energy_dissipated += energy_before - energy_after;
+    counters.energy_dissipated -= gained;
   }
 
   // The start of a step: each particle's earliest event within dt over its listed pairs and the
@@ -937,6 +940,7 @@ struct CollisionEngine::Impl {
     static_assert(kDim == 2, "the sweep is written out for 2D");
     const uint32_t n = static_cast<uint32_t>(p.size());
     const Hot* h = hot.data();
+    const double* radius = radius_of.data();
     double* when_i = sweep_time.data();
     int32_t* who = event_partner.data();
     std::fill(sweep_time.begin(), sweep_time.end(), dt);  // "nothing until dt"
@@ -946,14 +950,14 @@ struct CollisionEngine::Impl {
     const V2 box = V2::make(image.box[0], image.box[1]);
     for (uint32_t i = 0; i < n; ++i) {
       const V2 ri_pos = V2::load(&h[i].x), vi = V2::load(&h[i].vx);
-      const double ri = h[i].radius;
+      const double ri = radius[i];
       for (uint32_t a = half_start[i]; a < half_start[i + 1]; ++a) {
         const uint32_t j = half_nbr[a];
         V2 dr = ri_pos - V2::load(&h[j].x);
         if constexpr (kPeriodic) dr = dr.wrapped(half, neg_half, box);
         const V2 dv = vi - V2::load(&h[j].vx);
         const double b = (dr * dv).sum();
-        const double sigma = ri + h[j].radius;
+        const double sigma = ri + radius[j];
         const double gap = (dr * dr).sum() - sigma * sigma;
         if (!(gap <= -bound * b)) continue;  // as in predict_impl
         const double when = pair_collision_time(b, gap, (dv * dv).sum());
@@ -992,8 +996,8 @@ struct CollisionEngine::Impl {
       predict_after_collision(a, b, t, dt);
       // Every kJamCheck-th collision of a particle in this step: a jammed row? (rare: a test of
       // two counts per collision otherwise)
-      if ((cold[a].step_collisions & (kJamCheck - 1)) == 0) resolve_jam(a, t, dt);
-      if (b >= 0 && (cold[b].step_collisions & (kJamCheck - 1)) == 0) resolve_jam(static_cast<uint32_t>(b), t, dt);
+      if ((step_collisions[a] & (kJamCheck - 1)) == 0) resolve_jam(a, t, dt);
+      if (b >= 0 && (step_collisions[b] & (kJamCheck - 1)) == 0) resolve_jam(static_cast<uint32_t>(b), t, dt);
     }
     return 0.0;
   }
@@ -1011,7 +1015,7 @@ struct CollisionEngine::Impl {
     for (;;) {
       // An abandoned attempt (or a step the guard stopped) leaves its counts behind; Particles
       // never saw them.
-      for (uint32_t i : touched) cold[i].step_collisions = 0;
+      for (uint32_t i : touched) step_collisions[i] = 0;
       touched.clear();
       load_hot();
       ensure_lists(dt, speed_floor);
@@ -1027,8 +1031,8 @@ struct CollisionEngine::Impl {
     finish_step(dt);
     uint64_t most = 0;
     for (uint32_t i : touched) {
-      most = std::max<uint64_t>(most, cold[i].step_collisions);
-      cold[i].step_collisions = 0;
+      most = std::max<uint64_t>(most, step_collisions[i]);
+      step_collisions[i] = 0;
     }
     touched.clear();
     counters.max_collisions_per_particle_step = std::max(counters.max_collisions_per_particle_step, most);
