@@ -571,24 +571,31 @@ struct CollisionEngine::Impl {
 
   // ---- event prediction ----
 
-  // Earliest wall contact of particle i after step time t, if before *best; skips wall `except`.
-  // Without branches on the direction of flight: its sign is random in a bed, and this runs for
-  // every particle in every sweep (branches here were 5% of the slugging bed's time in perf).
-  void earliest_wall(uint32_t i, double t, int except, double* best, int32_t* partner) const {
+  // Earliest wall contact of particle i after step time t, if before *best and within the step
+  // (which ends at dt); skips wall `except`. The wall ahead is chosen without branching on the
+  // sign of the velocity (random in a bed); the division only for a wall the particle can reach
+  // before min(*best, dt), which in a bed few can: the test gap <= |v| (limit - t) is a branch
+  // that is nearly always predicted, and the margin on it leaves the decision to the exact time.
+  // (The divisions were 5% of the slugging bed's time.)
+  void earliest_wall(uint32_t i, double t, double dt, int except, double* best, int32_t* partner) const {
     const Hot& h = hot[i];
+    const double r = radius_of[i];
     for (int k = 0; k < kDim; ++k) {
       if (s.periodic[k]) continue;
       const double v = k == 0 ? h.vx : h.vy;
       const bool down = v < 0.0;
       const int wall = down ? 2 * k : 2 * k + 1;
       const double x = (k == 0 ? h.x : h.y) + v * t;
-      const double r = radius_of[i];
       const double gap = down ? x - r : s.box[k] - x - r;
-      // v = 0 gives 0/0 or gap/0 here, and is never taken.
-      const double when = t + (gap <= 0.0 ? 0.0 : gap) / std::abs(v);
-      const bool take = (when < *best) & (v != 0.0) & (wall != except);
-      *best = take ? when : *best;
-      *partner = take ? -(1 + wall) : *partner;
+      const double speed = std::abs(v);
+      // v = 0 gives 0 * (limit - t) = 0 or NaN: never taken with gap > 0, and never below.
+      const double reach = speed * ((*best < dt ? *best : dt) - t) * (1.0 + 1e-9);
+      if (!(gap <= reach) || v == 0.0 || wall == except) continue;
+      const double when = t + (gap <= 0.0 ? 0.0 : gap / speed);
+      if (when < *best) {
+        *best = when;
+        *partner = -(1 + wall);
+      }
     }
   }
 
@@ -639,7 +646,7 @@ struct CollisionEngine::Impl {
         partner = static_cast<int32_t>(j);
       }
     }
-    earliest_wall(i, t, skip < 0 && skip != kNoPartner ? -skip - 1 : kNoWall, &best, &partner);
+    earliest_wall(i, t, dt, skip < 0 && skip != kNoPartner ? -skip - 1 : kNoWall, &best, &partner);
     if (best > dt) {
       best = kInf;
       partner = kNoPartner;
@@ -970,7 +977,7 @@ struct CollisionEngine::Impl {
           who[j] = static_cast<int32_t>(i);
         }
       }
-      earliest_wall(i, 0.0, kNoWall, &when_i[i], &who[i]);
+      earliest_wall(i, 0.0, dt, kNoWall, &when_i[i], &who[i]);
     }
     for (uint32_t i = 0; i < n; ++i)
       if (who[i] == kNoPartner) when_i[i] = kInf;
