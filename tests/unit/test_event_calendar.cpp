@@ -2,7 +2,8 @@
 // every change its top is the earliest event, checked against a linear search over all particles,
 // for spread times, clustered times (a bed at rest: many events at the same instant or within one
 // bucket), events moved to earlier or later buckets or removed, and a calendar reused from step to
-// step with a different number of events. Exact: the top's time must equal the minimum.
+// step with a different number of events. Exact: the top's time must equal the minimum, and the
+// runner-up's (the engine's guess at the next event, for prefetching) the minimum of the rest.
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -32,6 +33,15 @@ void expect_top_is_earliest(const EventCalendar& calendar, const std::vector<dou
   if (calendar.empty()) return;
   ASSERT_EQ(calendar.top_time(), best) << "after operation " << op;
   ASSERT_EQ(time[calendar.top()], best) << "the top particle's own time, after operation " << op;
+  // The runner-up, when the calendar names one, holds the earliest time of everyone else (the
+  // second of two equal earliest times is a runner-up too).
+  const uint32_t next = calendar.runner_up();
+  if (next == EventCalendar::kNone) return;
+  ASSERT_NE(next, calendar.top()) << "after operation " << op;
+  double second = kNever;
+  for (size_t i = 0; i < time.size(); ++i)
+    if (i != calendar.top()) second = time[i] < second ? time[i] : second;
+  ASSERT_EQ(time[next], second) << "the runner-up, after operation " << op;
 }
 
 // Processes events as the engine does: the top's particle gets a later time (or none), and a few

@@ -997,6 +997,14 @@ struct CollisionEngine::Impl {
       const int32_t b = event_partner[a];
       prefetch_collision(a);
       if (b >= 0) prefetch_collision(static_cast<uint32_t>(b));
+      // Most often the next collision is the runner-up's: its records are asked for a whole
+      // collision ahead (the partner's address needs event_partner, which is small and cached).
+      const uint32_t next = calendar.runner_up();
+      if (next != detail::EventCalendar::kNone) {
+        prefetch_collision(next);
+        const int32_t next_partner = event_partner[next];
+        if (next_partner >= 0) prefetch_collision(static_cast<uint32_t>(next_partner));
+      }
       collide(a, b, t, t0 + t);
       const double fastest = std::max(speed2(a), b >= 0 ? speed2(static_cast<uint32_t>(b)) : 0.0);
       if (fastest > limit2) return std::sqrt(fastest);

@@ -75,6 +75,16 @@ class EventCalendar {
   }
   bool empty() const { return size_ == 0; }
   uint32_t top() const { return heap_[0].i; }
+  // The particle whose event is the earliest after the top's as the calendar stands (one of the
+  // root's four children, which share a cache line), or kNone if the heap holds only the top:
+  // most often the next event, whose records the engine can ask for early.
+  uint32_t runner_up() const {
+    if (size_ < 2) return kNone;
+    const Node* c = heap_ + 1;
+    const uint32_t m01 = c[1].t < c[0].t ? 1 : 0, m23 = c[3].t < c[2].t ? 3 : 2;
+    return c[m23].t < c[m01].t ? c[m23].i : c[m01].i;
+  }
+  static constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();  // no particle, end of a list
   double top_time() const { return heap_[0].t; }
   // Particle i's event time is now t (+inf: none). Any t is filed correctly; in the engine none is
   // earlier than the top's.
@@ -111,7 +121,6 @@ class EventCalendar {
   }
 
  private:
-  static constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();  // end of a list
   static constexpr uint32_t kInHeap = 1u << 31;  // where = kInHeap | place in the heap
   static constexpr uint32_t kAbsent = kInHeap - 1;
   static constexpr uint32_t kArity = 4;
@@ -159,6 +168,12 @@ class EventCalendar {
       }
       head_[current_] = kNone;
     }
+    // The next bucket's first record, wanted at the next refill: a miss on a large bed (the
+    // records are in particle order, the buckets' members anywhere), now overlapped with the
+    // collisions in between. (The list's own link was 8% of the dense-disk benchmark's time.)
+#if defined(__GNUC__)
+    if (current_ < last && head_[current_ + 1] != kNone) __builtin_prefetch(&entry_[head_[current_ + 1]], 1);
+#endif
   }
 
   void place(uint32_t h) { entry_[heap_[h].i].where = kInHeap | h; }
