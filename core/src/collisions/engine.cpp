@@ -979,8 +979,18 @@ struct CollisionEngine::Impl {
       }
       earliest_wall(i, 0.0, dt, kNoWall, &when_i[i], &who[i]);
     }
-    for (uint32_t i = 0; i < n; ++i)
-      if (who[i] == kNoPartner) when_i[i] = kInf;
+    // A pair that is each other's earliest event is filed once, by its lower slot: the other
+    // keeps the partner (so that it is predicted again with it) but no calendar entry, which
+    // halves the calendar's work for such pairs and makes its runner-up the next collision rather
+    // than the other half of the current one. Only the sweep does this: a later prediction always
+    // files its event, so every event someone holds is filed by at least one of its partners (a
+    // particle predicts again only when it or its partner collides, and then both do).
+    for (uint32_t i = 0; i < n; ++i) {
+      const int32_t j = who[i];
+      if (j == kNoPartner) when_i[i] = kInf;
+      else if (j >= 0 && static_cast<uint32_t>(j) < i && who[j] == static_cast<int32_t>(i) && when_i[j] == when_i[i])
+        when_i[i] = kInf;
+    }
     calendar.build(sweep_time, dt);
     counters.events_scheduled += n;
   }
