@@ -122,6 +122,7 @@ struct CellList {
   std::vector<uint32_t> cell_start;  // by position: items of the cell at position q are
   std::vector<uint32_t> cell_items;  // cell_items[cell_start[q] .. cell_start[q + 1])
   std::vector<uint32_t> cell_of;
+  std::vector<uint32_t> fill;  // build's workspace, kept so that a rebuild allocates nothing
 
   int cell_coord(double x, int k, const EngineSettings& s) const {
     int c = static_cast<int>(std::floor(x / cell_size[k]));
@@ -206,7 +207,7 @@ struct CellList {
     }
     for (size_t q = 0; q < cells; ++q) cell_start[q + 1] += cell_start[q];
     cell_items.resize(n);
-    std::vector<uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    fill.assign(cell_start.begin(), cell_start.end() - 1);
     for (uint32_t i = 0; i < n; ++i) cell_items[fill[rank[cell_of[i]]]++] = i;
   }
 
@@ -293,6 +294,8 @@ struct CollisionEngine::Impl {
   };
   std::vector<Cold> cold;
   std::vector<Cold> cold_scratch;
+  // The rebuild's workspaces, kept so that a rebuild allocates nothing once the sizes settle.
+  std::vector<uint32_t> order_scratch, fill_scratch;
   std::vector<uint32_t> step_collisions;  // by slot: collisions in this step
 
   // Verlet lists, CSR: neighbours of i are nbr[nbr_start[i] .. nbr_start[i + 1]), both directions.
@@ -469,7 +472,8 @@ struct CollisionEngine::Impl {
     // particles in them, are close in memory.
     hot_scratch.resize(n);
     cold_scratch.resize(n);
-    std::vector<uint32_t> new_order(n);
+    std::vector<uint32_t>& new_order = order_scratch;
+    new_order.resize(n);
     for (uint32_t m = 0; m < n; ++m) {
       const uint32_t old = cells.cell_items[m];
       hot_scratch[m] = hot[old];
@@ -535,7 +539,8 @@ struct CollisionEngine::Impl {
     }
     for (uint32_t i = 0; i < n; ++i) nbr_start[i + 1] += nbr_start[i];
     nbr.resize(nbr_start[n]);
-    std::vector<uint32_t> fill(nbr_start.begin(), nbr_start.end() - 1);
+    std::vector<uint32_t>& fill = fill_scratch;
+    fill.assign(nbr_start.begin(), nbr_start.end() - 1);
     for (uint32_t i = 0; i < n; ++i)
       for (uint32_t a = half_start[i]; a < half_start[i + 1]; ++a) {
         const uint32_t j = half_nbr[a];
