@@ -286,9 +286,10 @@ struct CollisionEngine::Impl {
   std::vector<Hot> hot;
   std::vector<Hot> hot_scratch;
   std::vector<double> radius_of;  // by slot, gathered at every list build
-  // What a collision reads besides Hot: the inverse mass and moment of inertia, the spin and the
-  // time of the last collision, loaded at the start of every step (the caller may set spins
-  // between steps); spins and clocks are written back for the particles that collided.
+  // What a collision reads besides Hot: the inverse mass and moment of inertia (constants,
+  // gathered from Particles at every list build), the spin and the time of the last collision
+  // (loaded at the start of every step: the caller may set spins between steps; written back for
+  // the particles that collided).
   struct Cold {
     double inv_m, inv_i, w, t_last;
   };
@@ -360,17 +361,16 @@ struct CollisionEngine::Impl {
       }
   }
 
-  // Reads the particles into the packed state, in slot order. The loop runs over Particles in its
-  // own order (sequential reads, two scattered 32-byte writes per particle), and finds on the way
-  // what the list test of ensure_lists needs, the fastest speed and the largest displacement since
-  // the last build (build_x, build_y are in the same order), instead of a second pass over all
-  // the records.
+  // Reads the particles' flights, spins and clocks into the packed records, in slot order. The
+  // loop runs over Particles in its own order (sequential reads, one scattered write into each
+  // record per particle), and finds on the way what the list test of ensure_lists needs, the
+  // fastest speed and the largest displacement since the last build (build_x, build_y are in the
+  // same order), instead of a second pass over all the records.
   void load_hot() {
     const uint32_t n = static_cast<uint32_t>(p.size());
     hot.resize(n);
     const double *x = p.r[0].data(), *y = p.r[1].data(), *vx = p.v[0].data(), *vy = p.v[1].data();
-    const double *inv_m = p.inv_mass.data(), *inv_i = p.inv_inertia.data(), *w = p.w[0].data();
-    const double* t_last = p.t_last_collision.data();
+    const double *w = p.w[0].data(), *t_last = p.t_last_collision.data();
     const double *bx = build_x.data(), *by = build_y.data();
     cold.resize(n);
     Hot* h = hot.data();
@@ -379,7 +379,8 @@ struct CollisionEngine::Impl {
     double max_v2 = 0.0, max_d2 = 0.0;
     for (uint32_t i = 0; i < n; ++i) {
       h[slot[i]] = {x[i], y[i], vx[i], vy[i]};
-      c[slot[i]] = {inv_m[i], inv_i[i], w[i], t_last[i]};
+      c[slot[i]].w = w[i];
+      c[slot[i]].t_last = t_last[i];
       const double v2 = vx[i] * vx[i] + vy[i] * vy[i];
       double dr[2] = {x[i] - bx[i], y[i] - by[i]};
       image.wrap(dr);
@@ -488,6 +489,8 @@ struct CollisionEngine::Impl {
       const uint32_t o = order[m];
       slot_of[o] = m;
       radius_of[m] = p.radius[o];
+      cold[m].inv_m = p.inv_mass[o];
+      cold[m].inv_i = p.inv_inertia[o];
     }
 
     // Each pair once, from its lower slot: cells earlier in the traversal hold only lower slots,
@@ -989,7 +992,8 @@ struct CollisionEngine::Impl {
     // halves the calendar's work for such pairs and makes its runner-up the next collision rather
     // than the other half of the current one. Only the sweep does this: a later prediction always
     // files its event, so every event someone holds is filed by at least one of its partners (a
-    // particle predicts again only when it or its partner collides, and then both do).
+    // particle predicts again only when it or its partner collides, and then both do). The lower
+    // slot is never the one dropped, so the test below reads its time unchanged.
     for (uint32_t i = 0; i < n; ++i) {
       const int32_t j = who[i];
       if (j == kNoPartner) when_i[i] = kInf;
