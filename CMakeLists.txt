@@ -20,6 +20,23 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# Floating point: only flags that change no computed value. Math functions need not set errno
+# (sqrt is one instruction, not a call for negative arguments) and no operation traps (so a clamp
+# written as a select may run as min/max, and loops with clamps vectorize). hsdpm reads neither
+# errno from math functions nor floating-point exception flags.
+add_compile_options(-fno-math-errno -fno-trapping-math)
+# For the CPU it is built on (AVX2 / AVX-512 where there is one): ~10% on the paper's cases
+# (docs/performance.md). Binaries then run only on CPUs with the same instruction sets, and results
+# differ from a portable build's at round-off (fused multiply-adds, vector widths in reductions);
+# turn it off to build for other machines.
+option(HSDPM_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+if(HSDPM_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native HSDPM_HAS_MARCH_NATIVE)
+  if(HSDPM_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
 if(HSDPM_WERROR)
   add_compile_options(-Werror)
 endif()

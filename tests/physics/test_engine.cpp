@@ -299,7 +299,7 @@ TEST(Engine, VelocitiesChangedBetweenStepsAreUsed) {
   engine.advance(0.04);
   EXPECT_EQ(engine.counters().collisions_particle_particle, 1u);
   EXPECT_DOUBLE_EQ(s.p.v[0][0], -2.0);
-  EXPECT_DOUBLE_EQ(s.p.v[0][1], 0.0);
+  EXPECT_NEAR(s.p.v[0][1], 0.0, 1e-12);  // round-off of the exchange (fused multiply-adds)
   EXPECT_NEAR(s.p.r[0][0], 0.04 - 2.0 * (0.04 - 0.028), 1e-12);
   EXPECT_NEAR(s.p.r[0][1], 0.10 - 2.0 * 0.028, 1e-12);
 }
