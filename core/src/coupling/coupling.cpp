@@ -15,27 +15,23 @@ constexpr double kPi = 3.14159265358979323846;
 // The linear stencil along one direction for nodes at k = lo .. hi (lo <= hi), the position s given
 // in node units: the node k at or below s and the fraction t towards k + 1. Outside [lo, hi] all
 // the weight goes to the end node (constant extrapolation: k = lo, t = 0 or k = hi - 1, t = 1);
-// with lo == hi, t = 0. Branch-free (min/max and a truncation: s is clamped to lo >= 0 first, so
-// truncation is the floor), which keeps the per-particle loop free of mispredictions at the walls.
+// with lo == hi, t = 0. The node comes back as a double holding an integer: the whole stencil is
+// double arithmetic with min/max and one truncation, which vectorizes (SSE2 has packed double
+// min/max and truncation, no packed int32 min/max or multiply) and has no branch to mispredict at
+// the walls. s is clamped to lo >= 0 first, so truncation is the floor.
 struct Linear {
-  int k;
+  double k;
   double t;
 };
 
-inline Linear linear(double s, int lo, int hi) {
+inline Linear linear(double s, double lo, double hi) {
   s = s > lo ? s : lo;  // NaN goes to lo as well
   s = s < hi ? s : hi;
-  int k = static_cast<int>(s);
-  k = k < hi - 1 ? k : hi - 1;
+  double k = static_cast<double>(static_cast<int>(s));
+  const double top = hi - 1.0;
+  k = k < top ? k : top;
   k = k > lo ? k : lo;
-  return {k, s - static_cast<double>(k)};
-}
-
-// Node (i, j) of a staggered array is at offset + i + j * stride (GasGrid::fx, fy, c).
-inline void set(Stencils& s, size_t a, const Linear& lx, const Linear& ly, int offset, int stride) {
-  s.base[a] = static_cast<uint32_t>(offset + lx.k + ly.k * stride);
-  s.tx[a] = lx.t;
-  s.ty[a] = ly.t;
+  return {k, s - k};
 }
 
 // A stencil set's arrays and constants held in locals for a per-particle loop: read through the
@@ -117,30 +113,47 @@ ParticleCoupling::ParticleCoupling(const gas::GasGrid& grid, const CouplingSetti
 void ParticleCoupling::compute_stencils(const Particles& particles) {
   const int nx = static_cast<int>(grid_.nx()), ny = static_cast<int>(grid_.ny());
   const double dx = 1.0 / grid_.dx(), dy = 1.0 / grid_.dy(), x0 = grid_.x0(), y0 = grid_.y0();
-  // fx(i, j) = (nx + 1) + i + j (nx + 1), fy(i, j) = 1 + i + j (nx + 2), c(i, j) = (nx + 3) + i + j (nx + 2).
-  const int rx = nx + 1, rc = nx + 2;
-  uint32_t* cell = cell_p_.data();
-  const double *px = particles.r[0].data(), *py = particles.r[1].data();
   const size_t n = particles.size();
   // With nx = 1 no x-face carries an unknown: u = 0 and no x coupling (gain 0, indices valid).
   const int x_face_hi = std::max(nx - 1, 1);
+  // Node strides: fx(i, j) = (nx + 1) + i + j (nx + 1), fy(i, j) = 1 + i + j (nx + 2),
+  // c(i, j) = (nx + 3) + i + j (nx + 2) (GasGrid).
+  const int rx = nx + 1, rc = nx + 2;
   sx_.step_x = x_face_hi > 1 ? 1u : 0u;
   sx_.step_y = ny > 1 ? static_cast<uint32_t>(rx) : 0u;
   sx_.gain = nx < 2 ? 0.0 : 1.0;
   sy_.step_x = sc_.step_x = nx > 1 ? 1u : 0u;
   sy_.step_y = sc_.step_y = ny > 1 ? static_cast<uint32_t>(rc) : 0u;
+  // Locals for everything the loop touches: through the members, any store could alias the
+  // vectors' data pointers as far as the compiler knows, and the loop would not vectorize.
+  const double *px = particles.r[0].data(), *py = particles.r[1].data();
+  uint32_t *base_x = sx_.base.data(), *base_y = sy_.base.data(), *base_c = sc_.base.data(), *cell = cell_p_.data();
+  double *tx_x = sx_.tx.data(), *ty_x = sx_.ty.data(), *tx_y = sy_.tx.data(), *ty_y = sy_.ty.data();
+  double *tx_c = sc_.tx.data(), *ty_c = sc_.ty.data();
+  const double face_hi = x_face_hi, last_i = nx - 1, last_j = ny - 1, top_j = ny;
+  const double row_x = rx, row_c = rc;
+  // The arrays are distinct (the compiler cannot know it): no runtime overlap checks.
+#pragma GCC ivdep
   for (size_t a = 0; a < n; ++a) {
     const double sx = (px[a] - x0) * dx, sy = (py[a] - y0) * dy;
-    const Linear x_face = linear(sx, 1, x_face_hi), x_centre = linear(sx - 0.5, 0, nx - 1);
-    const Linear y_face = linear(sy, 1, ny), y_centre = linear(sy - 0.5, 0, ny - 1);
-    set(sx_, a, x_face, y_centre, rx, rx);
-    set(sy_, a, x_centre, y_face, 1, rc);
-    set(sc_, a, x_centre, y_centre, rc + 1, rc);
+    const Linear x_face = linear(sx, 1.0, face_hi), x_centre = linear(sx - 0.5, 0.0, last_i);
+    const Linear y_face = linear(sy, 1.0, top_j), y_centre = linear(sy - 0.5, 0.0, last_j);
+    // The node offsets are small integers, exact in double.
+    base_x[a] = static_cast<uint32_t>(static_cast<int>(row_x + x_face.k + y_centre.k * row_x));
+    tx_x[a] = x_face.t;
+    ty_x[a] = y_centre.t;
+    base_y[a] = static_cast<uint32_t>(static_cast<int>(1.0 + x_centre.k + y_face.k * row_c));
+    tx_y[a] = x_centre.t;
+    ty_y[a] = y_face.t;
+    base_c[a] = static_cast<uint32_t>(static_cast<int>(row_c + 1.0 + x_centre.k + y_centre.k * row_c));
+    tx_c[a] = x_centre.t;
+    ty_c[a] = y_centre.t;
     // The cell of the centre, for the per-cell Sauter diameter.
     double ci = sx > 0.0 ? sx : 0.0, cj = sy > 0.0 ? sy : 0.0;
-    ci = ci < nx - 1 ? ci : nx - 1;
-    cj = cj < ny - 1 ? cj : ny - 1;
-    cell[a] = static_cast<uint32_t>(rc + 1 + static_cast<int>(ci) + static_cast<int>(cj) * rc);
+    ci = ci < last_i ? ci : last_i;
+    cj = cj < last_j ? cj : last_j;
+    cell[a] = static_cast<uint32_t>(static_cast<int>(row_c + 1.0 + static_cast<double>(static_cast<int>(ci)) +
+                                                     static_cast<double>(static_cast<int>(cj)) * row_c));
   }
 }
 
@@ -153,22 +166,30 @@ void ParticleCoupling::drag_and_sources(const Particles& particles, const VoidFr
   const double *u = fields.u.data(), *v = fields.v.data(), *eps = fields.eps.data(), *rho = fields.rho_g.data();
   const double *vx = particles.v[0].data(), *vy = particles.v[1].data();
   const StencilView x_faces(sx_), y_faces(sy_), cells(sc_);
+  double *eps_p = eps_p_.data(), *rho_p = rho_p_.data(), *slip = slip_.data();
+  // The outputs are distinct from the fields and stencils (the compiler cannot know it): no
+  // runtime overlap checks, and the loop vectorizes with gathers where the CPU has them.
+#pragma GCC ivdep
   for (size_t a = 0; a < n; ++a) {
     const Nodes c = nodes(cells, a);
     const double ux = gather(nodes(x_faces, a), u), uy = gather(nodes(y_faces, a), v);
-    const double e = gather(c, eps);
-    eps_p_[a] = e;
-    rho_p_[a] = gather(c, rho);
+    eps_p[a] = gather(c, eps);
+    rho_p[a] = gather(c, rho);
     // sqrt of the sum, not std::hypot (a libm call several times dearer): slip speeds are far
     // from overflow and underflow, and the two differ by an ulp at most.
     const double sx = ux - vx[a], sy = uy - vy[a];
-    slip_[a] = std::sqrt(sx * sx + sy * sy);
+    slip[a] = std::sqrt(sx * sx + sy * sy);
   }
-  if (needs_sauter)
+  if (needs_sauter) {
+    const uint32_t* cell = cell_p_.data();
+    const double* d = particles.d.data();
+    double* sauter_p = sauter_p_.data();
+#pragma GCC ivdep
     for (size_t a = 0; a < n; ++a) {
-      const double ds = sauter[cell_p_[a]];
-      sauter_p_[a] = ds > 0.0 ? ds : particles.d[a];
+      const double ds = sauter[cell[a]];
+      sauter_p[a] = ds > 0.0 ? ds : d[a];
     }
+  }
   hsdpm_drag_batch in{HSDPM_HEADER_INIT(hsdpm_drag_batch, HSDPM_TYPE_DRAG_BATCH),
                       n, particles.d.data(), rho_p_.data(), mu_p_.data(), eps_p_.data(), slip_.data(),
                       needs_sauter ? sauter_p_.data() : nullptr,
@@ -289,6 +310,7 @@ void ParticleCoupling::kick(Particles& particles, const gas::GasFields& fields, 
   double* v_p[2] = {particles.v[0].data(), particles.v[1].data()};
   double* f_drag[2] = {f_drag_[0].data(), f_drag_[1].data()};
   double* u_at[2] = {u_p_[0].data(), u_p_[1].data()};
+#pragma GCC ivdep
   for (size_t a = 0; a < n; ++a) {
     const Nodes x = nodes(x_faces, a), y = nodes(y_faces, a);
     const double u[2] = {gather(x, gu), gather(y, gv)};
@@ -305,11 +327,14 @@ void ParticleCoupling::kick(Particles& particles, const gas::GasFields& fields, 
       // The drag force the update applied: K (u - v_start) explicitly, K (u - v_end) implicitly.
       const double force = k * (u[dim] - (implicit ? v_new : v));
       f_drag[dim][a] = force;
-      impulse[dim] += force * dt;
       u_at[dim][a] = u[dim];
       v_p[dim][a] = v_new;
     }
   }
+  // Summed apart, in particle order as before, so that the loop above has no reduction and
+  // vectorizes.
+  for (int dim = 0; dim < 2; ++dim)
+    for (size_t a = 0; a < n; ++a) impulse[dim] += f_drag[dim][a] * dt;
   stats_.drag_impulse[0] += impulse[0];
   stats_.drag_impulse[1] += impulse[1];
 }
