@@ -25,28 +25,36 @@ double half_chord_integral(double t, double r) {
   return 0.5 * (t * h + r * r * std::atan2(t, h));
 }
 
-inline double atan2_inline(double y, double x) {
+// The angle of (x, y) for x, y >= 0, not both 0, in [0, pi / 2]: t = min / max in [0, 1],
+// t > tan(pi/8) shifted by pi/4, then a degree-10 polynomial in t^2. Selects only (no early
+// return), so that loops over many discs vectorize.
+inline double first_quadrant_angle(double y, double x) {
   constexpr double kTanPi8 = 0.41421356237309504880;  // tan(pi / 8)
   // atan(t) / t = sum c_k (t^2)^k on [0, tan(pi/8)], highest power first.
   constexpr double c[11] = {0.021135373157693246, -0.04348052215716462, 0.056883492268090106,
                             -0.06640233930429408, 0.07689953496306857, -0.09090773074808414,
                             0.11111106180455946, -0.14285714180976467, 0.1999999999885511,
                             -0.3333333333332844, 1.0};
-  const double ax = std::abs(x), ay = std::abs(y);
-  const double hi = ax > ay ? ax : ay, lo = ax > ay ? ay : ax;
-  if (!(hi > 0.0)) return hi == 0.0 ? y : hi;  // (+-0, +-0) -> +-0, NaN -> NaN
-  double t = lo / hi, base = 0.0;
-  if (t > kTanPi8) {  // atan(t) = pi/4 + atan((t - 1) / (t + 1)), one division from lo and hi
-    t = (lo - hi) / (lo + hi);
-    base = 0.25 * kPi;
-  }
+  const double hi = x > y ? x : y, lo = x > y ? y : x;
+  // Above tan(pi/8), atan(t) = pi/4 + atan((t - 1) / (t + 1)), one division from lo and hi. Both
+  // divisions, then a select: no branch.
+  const double direct = lo / hi, shifted = (lo - hi) / (lo + hi);
+  const bool far = direct > kTanPi8;
+  const double t = far ? shifted : direct, base = far ? 0.25 * kPi : 0.0;
   // Estrin's scheme: a dependency chain of 4 multiplications instead of Horner's 10, so the
   // polynomial of one cut disc overlaps with the next disc's work.
   const double z = t * t, z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
   const double poly = ((c[10] + c[9] * z) + (c[8] + c[7] * z) * z2) +
                       ((c[6] + c[5] * z) + (c[4] + c[3] * z) * z2) * z4 + ((c[2] + c[1] * z) + c[0] * z2) * z8;
-  double angle = base + t * poly;
-  if (ay > ax) angle = 0.5 * kPi - angle;
+  const double angle = base + t * poly;
+  return y > x ? 0.5 * kPi - angle : angle;
+}
+
+inline double atan2_inline(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double hi = ax > ay ? ax : ay;
+  if (!(hi > 0.0)) return hi == 0.0 ? y : hi;  // (+-0, +-0) -> +-0, NaN -> NaN
+  double angle = first_quadrant_angle(ay, ax);
   if (x < 0.0) angle = kPi - angle;
   return std::signbit(y) ? -angle : angle;
 }
@@ -54,11 +62,11 @@ inline double atan2_inline(double y, double x) {
 // The area of the disc of radius r (centre at the origin) beyond the line x = t, {x > t}: the cap
 // r^2 theta - s h at distance s = |t| (theta = atan2(h, s), the half angle), which stays accurate
 // for a thin cap, or its complement. One atan2, no asin/acos (ill-conditioned near +-1).
+// Without a branch, for the loop that cuts the straddling discs of a step: |t| >= r is clamped
+// to r, whose cap is exactly 0 (h = 0, angle 0), so the result is 0 or the disc there.
 inline double beyond(double t, double r, double disc) {
-  if (t >= r) return 0.0;
-  if (t <= -r) return disc;
-  const double s = std::abs(t), h = std::sqrt((r - s) * (r + s));
-  const double cap = r * r * atan2_inline(h, s) - s * h;
+  const double a = std::abs(t), s = a < r ? a : r, h = std::sqrt((r - s) * (r + s));
+  const double cap = r * r * first_quadrant_angle(h, s) - s * h;
   return t >= 0.0 ? cap : disc - cap;
 }
 
@@ -172,41 +180,66 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
   // cell, sum f d^2 = (4 / pi) sum A and sum f d^3 = (4 / pi) sum A d, so the Sauter diameter is
   // sum A d / sum A, and Phi = sum f pi d^3 / 6 / (dx dy D) = (2/3) sum A d / (dx dy D).
   double* area_d = area_d_.data();
+  if (step_.size() < n) {  // sized once: no allocation in later steps
+    step_.resize(n);
+    home_.resize(n);
+    part_.resize(n);
+  }
+  // The cell of coordinate s (in cells) clamped into [0, last]: clamped before the conversion, so
+  // that a disc far outside stays in range, and to 0 first, which makes the truncation a floor;
+  // NaN lands in cell 0.
+  const auto cell = [](double s, double last) {
+    s = s > 0.0 ? s : 0.0;
+    return static_cast<int>(s < last ? s : last);
+  };
+  const double last_i = nx - 1, last_j = ny - 1;
+  const int row = nx + 2;
+  // Pass 1, over all particles and without a branch (it vectorizes): the cell of each disc's
+  // lower-left corner; the step from it to the next cell the disc reaches when it crosses just
+  // one grid line (the usual straddle of a small disc; 0 inside one cell), with the area beyond
+  // that line, one cap; or kSeveralLines.
+  {
+    int *step = step_.data(), *home = home_.data();
+    double* part = part_.data();
+#pragma GCC ivdep
+    for (size_t a = 0; a < n; ++a) {
+      const double cx = px[a], cy = py[a], r = pr[a];
+      const double disc = kPi * r * r;
+      const int i_lo = cell((cx - r - x0) * inv_dx, last_i), i_hi = cell((cx + r - x0) * inv_dx, last_i);
+      const int j_lo = cell((cy - r - y0) * inv_dy, last_j), j_hi = cell((cy + r - y0) * inv_dy, last_j);
+      const int across_i = i_hi - i_lo, across_j = j_hi - j_lo;
+      const bool one_line = across_i + across_j == 1;
+      step[a] = across_i + across_j > 1 ? kSeveralLines : across_i + across_j * row;
+      home[a] = (i_lo + 1) + (j_lo + 1) * row;  // GasGrid::c
+      // Grid line i_lo + 1 or j_lo + 1 relative to the centre (GasGrid::x_face, y_face).
+      const double t = across_i == 1 ? x0 + (i_lo + 1) * dx - cx : y0 + (j_lo + 1) * dy - cy;
+      const double beyond_line = beyond(t, r, disc);
+      part[a] = one_line ? beyond_line : 0.0;
+    }
+  }
+  // Pass 2 adds the areas to the cells. Inside one cell: all of the disc (its part is 0, the
+  // second add adds nothing); across one line: the cap beyond it into the next cell, its
+  // complement the rest. A branch only for discs across more than one line.
   for (size_t a = 0; a < n; ++a) {
-    const double cx = px[a], cy = py[a], r = pr[a], d = pd[a];
+    const int step = step_[a];
+    const double d = pd[a];
+    if (step != kSeveralLines) {
+      const double r = pr[a], disc = kPi * r * r, beyond_line = part_[a];
+      const size_t c = static_cast<size_t>(home_[a]), next = c + static_cast<size_t>(step);
+      area[c] += disc - beyond_line;
+      area_d[c] += (disc - beyond_line) * d;
+      area[next] += beyond_line;
+      area_d[next] += beyond_line * d;
+      continue;
+    }
+    const double cx = px[a], cy = py[a], r = pr[a];
     const double disc = kPi * r * r;
-    // Clamped before the conversion so that a disc far outside stays in range.
-    // The cell of coordinate s (in cells) clamped into [0, last]: clamping to 0 first makes the
-    // truncation a floor; branch-free, and NaN lands in cell 0.
-    const auto cell = [](double s, int last) {
-      s = s > 0.0 ? s : 0.0;
-      return static_cast<int>(s < last ? s : last);
+    const int i_lo = cell((cx - r - x0) * inv_dx, last_i), i_hi = cell((cx + r - x0) * inv_dx, last_i);
+    const int j_lo = cell((cy - r - y0) * inv_dy, last_j), j_hi = cell((cy + r - y0) * inv_dy, last_j);
+    const auto add = [&](size_t c, double share) {
+      area[c] += share;
+      area_d[c] += share * d;
     };
-    const int i_lo = cell((cx - r - x0) * inv_dx, nx - 1), i_hi = cell((cx + r - x0) * inv_dx, nx - 1);
-    const int j_lo = cell((cy - r - y0) * inv_dy, ny - 1), j_hi = cell((cy + r - y0) * inv_dy, ny - 1);
-    if (i_lo == i_hi && j_lo == j_hi) {  // inside one cell (usual for d << dx): no trigonometry
-      const size_t c = grid_.c(i_lo, j_lo);
-      area[c] += disc;
-      area_d[c] += disc * d;
-      continue;
-    }
-    const auto add = [&](size_t c, double part) {
-      area[c] += part;
-      area_d[c] += part * d;
-    };
-    // Across one grid line (the usual straddle of a small disc): one cap, its complement the rest.
-    if (j_lo == j_hi && i_hi == i_lo + 1) {
-      const double right = beyond(grid_.x_face(i_hi) - cx, r, disc);
-      add(grid_.c(i_lo, j_lo), disc - right);
-      add(grid_.c(i_hi, j_lo), right);
-      continue;
-    }
-    if (i_lo == i_hi && j_hi == j_lo + 1) {
-      const double top = beyond(grid_.y_face(j_hi) - cy, r, disc);
-      add(grid_.c(i_lo, j_lo), disc - top);
-      add(grid_.c(i_lo, j_hi), top);
-      continue;
-    }
     // Cell areas by inclusion-exclusion from F(X, Y) = area of the disc left of X and below Y at
     // the grid lines it crosses (the outer lines at -inf / +inf), so each crossing costs one
     // evaluation and the areas add up to the disc's exactly but for round-off. By symmetry through

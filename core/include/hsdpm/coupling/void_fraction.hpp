@@ -72,6 +72,13 @@ class VoidFraction {
   std::vector<double> area_, phi_, sauter_;
   std::vector<double> area_d_;  // per cell: sum of A d over the particles' shares [m^3]
   std::vector<double> corner_;  // F at the grid-line crossings of one disc (workspace)
+  // Per particle, from the first pass of compute() (workspaces): the cell of its disc's
+  // lower-left corner (ABI layout); the index step to the one other cell it reaches (0 inside one
+  // cell, 1 across a vertical grid line, nx + 2 across a horizontal one) or kSeveralLines; and the
+  // area beyond the one line it crosses.
+  static constexpr int kSeveralLines = -1;
+  std::vector<int> step_, home_;
+  std::vector<double> part_;
   uint64_t clipped_ = 0;
 };
 
