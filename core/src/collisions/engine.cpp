@@ -942,6 +942,42 @@ struct CollisionEngine::Impl {
     counters.energy_dissipated -= gained;
   }
 
+  // The walls of the sweep for every particle, after all the pairs (each particle's pairs come
+  // before its wall in earliest_wall's order too), in one loop without branches that vectorizes:
+  // the times and choices of earliest_wall(i, 0, dt, kNoWall, ...). A wall whose reach test fails
+  // there is one whose time is not earlier than the best here, so the division for every
+  // particle changes nothing but the cost.
+  void sweep_walls() {
+    const uint32_t n = static_cast<uint32_t>(p.size());
+    const Hot* h = hot.data();
+    const double* radius = radius_of.data();
+    double* when_i = sweep_time.data();
+    int32_t* who = event_partner.data();
+    const bool wall_x = !s.periodic[0], wall_y = !s.periodic[1];
+    const double box_x = s.box[0], box_y = s.box[1];
+    // Wall w is partner -(1 + w): x = 0, x = width, y = 0, y = height.
+#pragma GCC ivdep
+    for (uint32_t i = 0; i < n; ++i) {
+      const double r = radius[i];
+      double best = when_i[i];
+      int32_t partner = who[i];
+      const double vx = h[i].vx, vy = h[i].vy;
+      const bool left = vx < 0.0, down = vy < 0.0;
+      const double gap_x = left ? h[i].x - r : box_x - h[i].x - r;
+      const double when_x = gap_x <= 0.0 ? 0.0 : gap_x / std::abs(vx);
+      const bool take_x = wall_x & (vx != 0.0) & (when_x < best);
+      best = take_x ? when_x : best;
+      partner = take_x ? (left ? -1 : -2) : partner;
+      const double gap_y = down ? h[i].y - r : box_y - h[i].y - r;
+      const double when_y = gap_y <= 0.0 ? 0.0 : gap_y / std::abs(vy);
+      const bool take_y = wall_y & (vy != 0.0) & (when_y < best);
+      best = take_y ? when_y : best;
+      partner = take_y ? (down ? -3 : -4) : partner;
+      when_i[i] = best;
+      who[i] = partner;
+    }
+  }
+
   // The start of a step: each particle's earliest event within dt over its listed pairs and the
   // walls. All particles are at step time 0 here, so positions are read directly and each pair is
   // computed once for both partners; the gap bound rejects almost every pair before the root.
@@ -985,8 +1021,8 @@ struct CollisionEngine::Impl {
           who[j] = static_cast<int32_t>(i);
         }
       }
-      earliest_wall(i, 0.0, dt, kNoWall, &when_i[i], &who[i]);
     }
+    sweep_walls();
     // A pair that is each other's earliest event is filed once, by its lower slot: the other
     // keeps the partner (so that it is predicted again with it) but no calendar entry, which
     // halves the calendar's work for such pairs and makes its runner-up the next collision rather
