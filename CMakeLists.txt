@@ -25,7 +25,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # written as a select may run as min/max, and loops with clamps vectorize). hsdpm reads neither
 # errno from math functions nor floating-point exception flags.
 add_compile_options(-fno-math-errno -fno-trapping-math)
-# For the CPU it is built on (AVX2 / AVX-512 where there is one): ~10% on the paper's cases
+# For the CPU it is built on (AVX2 / AVX-512 where there is one): about 20% on the slugging bed
 # (docs/performance.md). Binaries then run only on CPUs with the same instruction sets, and results
 # differ from a portable build's at round-off (fused multiply-adds, vector widths in reductions);
 # turn it off to build for other machines.
