@@ -133,6 +133,8 @@ TEST(Case, MinimalGranularCaseGetsEveryDefault) {
   EXPECT_TRUE(c["initialization"].is_object());
   EXPECT_FALSE(c["initialization"].contains("settle")) << "no settling unless asked";
   EXPECT_FALSE(c["provenance"]["hsdpm_version"].get<std::string>().empty());
+  EXPECT_FALSE(c["provenance"]["build"]["compiler"].get<std::string>().empty());
+  EXPECT_TRUE(c["provenance"]["build"]["native_cpu"].is_boolean());
   EXPECT_EQ(loaded.base_dir, fs::path("/cases"));
   EXPECT_EQ(fake.calls, (std::vector<std::string>{"collision collisions.particle_particle",
                                                   "collision collisions.particle_wall",

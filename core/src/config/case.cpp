@@ -195,6 +195,14 @@ LoadedCase finish(json document, const fs::path& base_dir, const ClosureResolver
   validate(case_schema(), document, "", resolver);
   json provenance = json::object();
   provenance["hsdpm_version"] = HSDPM_VERSION_STRING;
+  // Results of a native build differ from a portable one's at round-off: which one ran is part of
+  // what makes a run repeatable.
+#if defined(__GNUC__) && !defined(__clang__)
+  const char* compiler = "GCC " __VERSION__;  // GCC's __VERSION__ is the number alone
+#else
+  const char* compiler = __VERSION__;
+#endif
+  provenance["build"] = {{"compiler", compiler}, {"native_cpu", HSDPM_BUILD_NATIVE != 0}};
   provenance["plugins"] = plugins;
   document["provenance"] = std::move(provenance);
   LoadedCase loaded;
