@@ -30,11 +30,13 @@ add_compile_options(-fno-math-errno -fno-trapping-math)
 # differ from a portable build's at round-off (fused multiply-adds, vector widths in reductions);
 # turn it off to build for other machines.
 option(HSDPM_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+set(HSDPM_NATIVE_IN_EFFECT OFF)  # also recorded in each run's provenance (core/CMakeLists.txt)
 if(HSDPM_NATIVE)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native HSDPM_HAS_MARCH_NATIVE)
   if(HSDPM_HAS_MARCH_NATIVE)
     add_compile_options(-march=native)
+    set(HSDPM_NATIVE_IN_EFFECT ON)
   endif()
 endif()
 if(HSDPM_WERROR)

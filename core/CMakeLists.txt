@@ -46,12 +46,8 @@ add_library(hsdpm_core STATIC
 )
 add_library(hsdpm::core ALIAS hsdpm_core)
 # For the provenance record of case.resolved.json (src/config/case.cpp).
-if(HSDPM_NATIVE AND HSDPM_HAS_MARCH_NATIVE)
-  set(hsdpm_build_native 1)
-else()
-  set(hsdpm_build_native 0)
-endif()
-set_property(SOURCE src/config/case.cpp APPEND PROPERTY COMPILE_DEFINITIONS HSDPM_BUILD_NATIVE=${hsdpm_build_native})
+set_property(SOURCE src/config/case.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             HSDPM_BUILD_NATIVE=$<BOOL:${HSDPM_NATIVE_IN_EFFECT}>)
 set_target_properties(hsdpm_core PROPERTIES EXPORT_NAME core OUTPUT_NAME hsdpm)
 target_include_directories(hsdpm_core PUBLIC
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"

@@ -41,7 +41,6 @@ namespace hsdpm {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kNoWall = -1;
 
 // Relative overlap tolerated by the invariant checker (ARCHITECTURE/issue: 1e-9 of the sum of radii).
 constexpr double kOverlapTolerance = 1e-9;
@@ -579,30 +578,41 @@ struct CollisionEngine::Impl {
 
   // ---- event prediction ----
 
+  // The wall ahead along direction k of a sphere of radius r at coordinate x flying at v (the
+  // lower wall of k if v < 0, else the upper), as an event partner -(1 + w) with w = 0: x = 0,
+  // 1: x = width, 2: y = 0, 3: y = height, and the gap to it. Selects only (of constants for the
+  // partner), for sweep_walls' vector loop.
+  struct WallAhead {
+    double gap;
+    int32_t partner;
+  };
+  static WallAhead wall_ahead(int k, double x, double v, double r, double box) {
+    const bool down = v < 0.0;
+    return {down ? x - r : box - x - r, down ? -(1 + 2 * k) : -(2 + 2 * k)};
+  }
+
   // Earliest wall contact of particle i after step time t, if before *best and within the step
-  // (which ends at dt); skips wall `except`. The wall ahead is chosen without branching on the
-  // sign of the velocity (random in a bed); the division only for a wall the particle can reach
+  // (which ends at dt); skips the wall `skip` (an event partner id: a particle's, or kNoPartner,
+  // skips none). The wall ahead is chosen without branching on the sign of the velocity (random in
+  // a bed); the division only for a wall the particle can reach
   // before min(*best, dt), which in a bed few can: the test gap <= |v| (limit - t) is a branch
   // that is nearly always predicted, and the margin on it leaves the decision to the exact time.
   // (The divisions were 5% of the slugging bed's time.)
-  void earliest_wall(uint32_t i, double t, double dt, int except, double* best, int32_t* partner) const {
+  void earliest_wall(uint32_t i, double t, double dt, int32_t skip, double* best, int32_t* partner) const {
     const Hot& h = hot[i];
     const double r = radius_of[i];
     for (int k = 0; k < kDim; ++k) {
       if (s.periodic[k]) continue;
       const double v = k == 0 ? h.vx : h.vy;
-      const bool down = v < 0.0;
-      const int wall = down ? 2 * k : 2 * k + 1;
-      const double x = (k == 0 ? h.x : h.y) + v * t;
-      const double gap = down ? x - r : s.box[k] - x - r;
+      const auto [gap, wall] = wall_ahead(k, (k == 0 ? h.x : h.y) + v * t, v, r, s.box[k]);
       const double speed = std::abs(v);
       // v = 0 gives 0 * (limit - t) = 0 or NaN: never taken with gap > 0, and never below.
       const double reach = speed * ((*best < dt ? *best : dt) - t) * (1.0 + 1e-9);
-      if (!(gap <= reach) || v == 0.0 || wall == except) continue;
+      if (!(gap <= reach) || v == 0.0 || wall == skip) continue;
       const double when = t + (gap <= 0.0 ? 0.0 : gap / speed);
       if (when < *best) {
         *best = when;
-        *partner = -(1 + wall);
+        *partner = wall;
       }
     }
   }
@@ -654,7 +664,7 @@ struct CollisionEngine::Impl {
         partner = static_cast<int32_t>(j);
       }
     }
-    earliest_wall(i, t, dt, skip < 0 && skip != kNoPartner ? -skip - 1 : kNoWall, &best, &partner);
+    earliest_wall(i, t, dt, skip, &best, &partner);
     if (best > dt) {
       best = kInf;
       partner = kNoPartner;
@@ -944,7 +954,7 @@ struct CollisionEngine::Impl {
 
   // The walls of the sweep for every particle, after all the pairs (each particle's pairs come
   // before its wall in earliest_wall's order too), in one loop without branches that vectorizes:
-  // the times and choices of earliest_wall(i, 0, dt, kNoWall, ...). A wall whose reach test fails
+  // the times and choices of earliest_wall(i, 0, dt, kNoPartner, ...). A wall whose reach test fails
   // there is one whose time is not earlier than the best here, so the division for every
   // particle changes nothing but the cost.
   void sweep_walls() {
@@ -955,24 +965,22 @@ struct CollisionEngine::Impl {
     int32_t* who = event_partner.data();
     const bool wall_x = !s.periodic[0], wall_y = !s.periodic[1];
     const double box_x = s.box[0], box_y = s.box[1];
-    // Wall w is partner -(1 + w): x = 0, x = width, y = 0, y = height.
 #pragma GCC ivdep
     for (uint32_t i = 0; i < n; ++i) {
       const double r = radius[i];
       double best = when_i[i];
       int32_t partner = who[i];
       const double vx = h[i].vx, vy = h[i].vy;
-      const bool left = vx < 0.0, down = vy < 0.0;
-      const double gap_x = left ? h[i].x - r : box_x - h[i].x - r;
-      const double when_x = gap_x <= 0.0 ? 0.0 : gap_x / std::abs(vx);
+      const WallAhead ahead_x = wall_ahead(0, h[i].x, vx, r, box_x);
+      const double when_x = ahead_x.gap <= 0.0 ? 0.0 : ahead_x.gap / std::abs(vx);
       const bool take_x = wall_x & (vx != 0.0) & (when_x < best);
       best = take_x ? when_x : best;
-      partner = take_x ? (left ? -1 : -2) : partner;
-      const double gap_y = down ? h[i].y - r : box_y - h[i].y - r;
-      const double when_y = gap_y <= 0.0 ? 0.0 : gap_y / std::abs(vy);
+      partner = take_x ? ahead_x.partner : partner;
+      const WallAhead ahead_y = wall_ahead(1, h[i].y, vy, r, box_y);
+      const double when_y = ahead_y.gap <= 0.0 ? 0.0 : ahead_y.gap / std::abs(vy);
       const bool take_y = wall_y & (vy != 0.0) & (when_y < best);
       best = take_y ? when_y : best;
-      partner = take_y ? (down ? -3 : -4) : partner;
+      partner = take_y ? ahead_y.partner : partner;
       when_i[i] = best;
       who[i] = partner;
     }
