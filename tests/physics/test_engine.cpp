@@ -80,6 +80,29 @@ TEST(Engine, WallBounceIsExactAndRecordsTheWallImpulse) {
   EXPECT_NEAR(engine.counters().wall_impulse[0], 3.0 * s.p.mass[0], 1e-15);
 }
 
+TEST(Engine, APlasticWallImpactHappensOnceEvenWhenRoundOffLeavesTheSphereCreepingIntoTheWall) {
+  // e = 0 at the floor: the normal velocity after the impact is v_n + inv_m fl(-v_n / inv_m),
+  // which for most masses is not exactly 0 but an ulp or so, often still towards the wall, and
+  // the sphere stands at the contact to round-off. The wall it has just left is skipped in its next
+  // prediction; without that, such a sphere would hit the floor again at the same instant. 200
+  // spheres of random sizes, densities and speeds (apart: no pair meets), each reaching the floor
+  // within the one step: exactly one wall collision each.
+  Bed s(0.9, 0.5, "frictionless", {{"restitution", 0.0}});
+  hsdpm::sdk::CounterRng rng(19, 0, 0);
+  const int n = 200;
+  for (int i = 0; i < n; ++i) {
+    const double d = 0.001 + 0.003 * rng.uniform();
+    const double speed = 0.1 + 1.9 * rng.uniform();
+    const double gap = speed * 1e-3 * (0.1 + 0.8 * rng.uniform());  // contact within 1 ms
+    s.add(0.0045 * (i + 0.5), 0.5 * d + gap, 0.0, -speed, d, 1000.0 + 2000.0 * rng.uniform());
+  }
+  auto& engine = s.start();
+  engine.advance(1e-3);
+  EXPECT_EQ(engine.counters().collisions_particle_wall, static_cast<uint64_t>(n));
+  EXPECT_EQ(engine.counters().collisions_particle_particle, 0u);
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(s.p.v[1][i], 0.0, 1e-15) << "sphere " << i;
+}
+
 TEST(Engine, CollisionTimeAgreesWithABruteForceRootSearch) {
   // Bisection on |r + v s|^2 = sigma^2 between 0 and the closest approach, for random pairs that
   // meet; relative agreement 1e-12 (the bisection runs to machine precision).
