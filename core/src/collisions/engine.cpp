@@ -189,8 +189,14 @@ struct CellList {
     size_t cells = 1;
     std::array<int, kDim> before = n_cells;
     for (int k = 0; k < kDim; ++k) {
-      n_cells[k] = std::max(1, static_cast<int>(std::floor(s.box[k] / std::max(range, 1e-300))));
-      n_cells[k] = std::min(n_cells[k], 1 << 20);
+      int fit = std::max(1, static_cast<int>(std::floor(s.box[k] / std::max(range, 1e-300))));
+      fit = std::min(fit, 1 << 20);
+      // The grid is kept while its cells are at least `range` and at most a tenth more than the
+      // finest grid that fits: the neighbour range follows the fastest speed, and a grid changed
+      // at every build would re-sort its cells along the Morton curve each time (on the
+      // 40,000-particle bubble bed it changed at almost half the builds).
+      const bool keep = n_cells[k] > 0 && n_cells[k] <= fit && 10 * n_cells[k] >= 9 * fit;
+      n_cells[k] = keep ? n_cells[k] : fit;
       cell_size[k] = s.box[k] / n_cells[k];
       cells *= static_cast<size_t>(n_cells[k]);
     }
@@ -285,6 +291,8 @@ struct CollisionEngine::Impl {
   std::vector<Hot> hot;
   std::vector<Hot> hot_scratch;
   std::vector<double> radius_of;  // by slot, gathered at every list build
+  bool uniform_radius = false;    // all of radius_of equal (exactly), found at every list build
+  std::vector<uint8_t> near_wall;  // by slot: can reach a wall within this step (sweep_walls)
   // What a collision reads besides Hot: the inverse mass and moment of inertia (constants,
   // gathered from Particles at every list build), the spin and the time of the last collision
   // (loaded at the start of every step: the caller may set spins between steps; written back for
@@ -484,13 +492,16 @@ struct CollisionEngine::Impl {
     cold.swap(cold_scratch);
     order.swap(new_order);
     radius_of.resize(n);
+    bool uniform = true;
     for (uint32_t m = 0; m < n; ++m) {
       const uint32_t o = order[m];
       slot_of[o] = m;
       radius_of[m] = p.radius[o];
+      uniform &= radius_of[m] == radius_of[0];
       cold[m].inv_m = p.inv_mass[o];
       cold[m].inv_i = p.inv_inertia[o];
     }
+    uniform_radius = uniform;
 
     // Each pair once, from its lower slot: cells earlier in the traversal hold only lower slots,
     // so only the adjacent cells from the current one on are scanned (a pair across a periodic
@@ -549,6 +560,9 @@ struct CollisionEngine::Impl {
         nbr[fill[i]++] = j;
         nbr[fill[j]++] = i;
       }
+    uint32_t longest = 0;
+    for (uint32_t i = 0; i < n; ++i) longest = std::max(longest, nbr_start[i + 1] - nbr_start[i]);
+    stale_.resize(2 * static_cast<size_t>(longest) + 1);
     // The lists are built at step time 0, where every position is the one just loaded.
     build_x = p.r[0];
     build_y = p.r[1];
@@ -599,6 +613,7 @@ struct CollisionEngine::Impl {
   // that is nearly always predicted, and the margin on it leaves the decision to the exact time.
   // (The divisions were 5% of the slugging bed's time.)
   void earliest_wall(uint32_t i, double t, double dt, int32_t skip, double* best, int32_t* partner) const {
+    if (!near_wall[i]) return;
     const Hot& h = hot[i];
     const double r = radius_of[i];
     for (int k = 0; k < kDim; ++k) {
@@ -620,12 +635,27 @@ struct CollisionEngine::Impl {
   // Predicts particle i's earliest event from step time t within dt against every neighbour and
   // wall, except `skip`: the partner it has just left (the pair separates; without the exception,
   // round-off in a collision with e = 0 could schedule the same pair again at the same instant).
-  void predict(uint32_t i, double t, double dt, int32_t skip) {
-    if (periodic) predict_impl<true>(i, t, dt, skip);
-    else predict_impl<false>(i, t, dt, skip);
+  void predict(uint32_t i, double t, double dt, int32_t skip) { dispatch_predict<false>(i, t, dt, skip); }
+
+  // predict() for a particle that has just collided, which also appends to stale_ the neighbours
+  // whose stored event was with it (except `skip`, its partner): they must predict again, since
+  // the line they were to meet has changed. Found in the prediction's own pass over the list.
+  void predict_collided(uint32_t i, double t, double dt, int32_t skip) { dispatch_predict<true>(i, t, dt, skip); }
+
+  template <bool kCollect>
+  void dispatch_predict(uint32_t i, double t, double dt, int32_t skip) {
+    if (periodic) {
+      if (uniform_radius) predict_impl<true, true, kCollect>(i, t, dt, skip);
+      else predict_impl<true, false, kCollect>(i, t, dt, skip);
+    } else {
+      if (uniform_radius) predict_impl<false, true, kCollect>(i, t, dt, skip);
+      else predict_impl<false, false, kCollect>(i, t, dt, skip);
+    }
   }
 
-  template <bool kPeriodic>
+  // kUniform: every particle has the radius radius_of[0], so the sum of radii is a constant and
+  // the neighbours' radii are not read (one cache line fewer per prediction on a large bed).
+  template <bool kPeriodic, bool kUniform, bool kCollect>
   void predict_impl(uint32_t i, double t, double dt, int32_t skip) {
     static_assert(kDim == 2, "predict is written out for 2D");
     double best = kInf;
@@ -635,6 +665,7 @@ struct CollisionEngine::Impl {
     const V2 ri_pos = V2::load(&hi.x) + vi * at_t;
     const double ri = radius_of[i];
     const double* radius = radius_of.data();
+    const double uniform_sigma = ri + ri;
     const V2 half = V2::make(image.half[0], image.half[1]), neg_half = V2::splat(0.0) - half;
     const V2 box = V2::make(image.box[0], image.box[1]);
     // The horizon stays the rest of the step. Shrinking it to the earliest event found so far
@@ -643,15 +674,23 @@ struct CollisionEngine::Impl {
     // callgrind on the dense-disk benchmark: fewer instructions and mispredictions without it).
     const double bound = kGapBound * (dt - t);
     const Hot* h = hot.data();
+    const int32_t self = static_cast<int32_t>(i);
+    uint32_t* stale = stale_.data();
+    uint32_t n_stale = stale_count_;
     for (uint32_t a = nbr_start[i]; a < nbr_start[i + 1]; ++a) {
       const uint32_t j = nbr[a];
+      if constexpr (kCollect) {
+        // Written always, kept if stale: no branch to mispredict (stale_ has room for two lists).
+        stale[n_stale] = j;
+        n_stale += (event_partner[j] == self) & (static_cast<int32_t>(j) != skip);
+      }
       const Hot& hj = h[j];
       const V2 vj = V2::load(&hj.vx);
       V2 dr = ri_pos - (V2::load(&hj.x) + vj * at_t);
       if constexpr (kPeriodic) dr = dr.wrapped(half, neg_half, box);
       const V2 dv = vi - vj;
       const double b = (dr * dv).sum();
-      const double sigma = ri + radius[j];
+      const double sigma = kUniform ? uniform_sigma : ri + radius[j];
       const double gap = (dr * dr).sum() - sigma * sigma;
       // Close enough to meet within the horizon (see kGapBound); one comparison, which also
       // rejects every receding pair that does not overlap (b >= 0 and gap > 0); the root rejects
@@ -664,6 +703,7 @@ struct CollisionEngine::Impl {
         partner = static_cast<int32_t>(j);
       }
     }
+    if constexpr (kCollect) stale_count_ = n_stale;
     earliest_wall(i, t, dt, skip, &best, &partner);
     if (best > dt) {
       best = kInf;
@@ -677,12 +717,20 @@ struct CollisionEngine::Impl {
   // After the collision of a with b (a particle, or a wall if b < 0) at step time t: the two
   // partners predict again, and so does every neighbour whose stored event was with one of them.
   void predict_after_collision(uint32_t a, int32_t b, double t, double dt) {
-    predict(a, t, dt, b);
-    if (b >= 0) predict(static_cast<uint32_t>(b), t, dt, static_cast<int32_t>(a));
-    const auto is_partner = [&](uint32_t k) { return static_cast<int32_t>(k) == b || k == a; };
-    repredict_partners_of(a, t, dt, is_partner);
-    if (b >= 0) repredict_partners_of(static_cast<uint32_t>(b), t, dt, is_partner);
+    stale_count_ = 0;
+    predict_collided(a, t, dt, b);
+    if (b >= 0) predict_collided(static_cast<uint32_t>(b), t, dt, static_cast<int32_t>(a));
+    // Each neighbour found once: its stored partner was a or b, not both. (Scanning b's list after
+    // a's stale neighbours had predicted again would also find one whose new partner is b, and
+    // predict it again to the same result.)
+    for (uint32_t q = 0; q < stale_count_; ++q) {
+      ++counters.events_stale;
+      predict(stale_[q], t, dt, kNoPartner);
+    }
   }
+  // predict_collided's finds: room for the two longest lists (sized at every list build).
+  std::vector<uint32_t> stale_;
+  uint32_t stale_count_ = 0;
 
   // Slot `changed` has a new velocity: every neighbour whose stored event was with it predicts
   // again, except those `done(k)` says have just predicted anyway.
@@ -810,9 +858,8 @@ struct CollisionEngine::Impl {
 #endif
   }
 
-  // Slot i's body.
-  hsdpm_collision_body body(uint32_t i, double t_abs) const {
-    hsdpm_collision_body b{};
+  // Slot i's body, written over the components a 2D body has (the others stay 0).
+  void write_body(uint32_t i, double t_abs, hsdpm_collision_body& b) const {
     b.inv_m = cold[i].inv_m;
     b.inv_i = cold[i].inv_i;
     b.radius = radius_of[i];
@@ -820,8 +867,21 @@ struct CollisionEngine::Impl {
     b.v[1] = hot[i].vy;
     b.w[2] = cold[i].w;
     b.since_last = t_abs - cold[i].t_last;
-    return b;
   }
+
+  // The collision model's input and output, kept from one collision to the next: each collision
+  // writes only what changes (zero-filling the 200-byte input every time was a tenth of collide's
+  // instructions). The z components stay 0.
+  hsdpm_collision_input collision_in = [] {
+    hsdpm_collision_input in{};
+    in.hdr = HSDPM_HEADER_INIT(hsdpm_collision_input, HSDPM_TYPE_COLLISION_INPUT);
+    return in;
+  }();
+  hsdpm_collision_output collision_out = [] {
+    hsdpm_collision_output out{};
+    out.hdr = HSDPM_HEADER_INIT(hsdpm_collision_output, HSDPM_TYPE_COLLISION_OUTPUT);
+    return out;
+  }();
 
   // Applies impulse J (on a; -J on b) at step time t at the contact with normal n (from b to a).
   // Returns the kinetic energy the body gained, in closed form: v.J' + inv_m J'^2 / 2 for the
@@ -910,17 +970,16 @@ struct CollisionEngine::Impl {
   }
 
   void collide(uint32_t a, int32_t partner, double t, double t_abs) {
-    hsdpm_collision_input in{};
-    in.hdr = HSDPM_HEADER_INIT(hsdpm_collision_input, HSDPM_TYPE_COLLISION_INPUT);
-    hsdpm_collision_output out{};
-    out.hdr = HSDPM_HEADER_INIT(hsdpm_collision_output, HSDPM_TYPE_COLLISION_OUTPUT);
-    in.a = body(a, t_abs);
+    hsdpm_collision_input& in = collision_in;
+    hsdpm_collision_output& out = collision_out;
+    write_body(a, t_abs, in.a);
     const bool wall = partner < 0;
     uint32_t b = 0;
+    in.flags = 0;
     if (wall) {
       const int w = -partner - 1, k = w / 2;
       in.flags = HSDPM_COLLISION_WALL;
-      in.n[k] = (w % 2 == 0) ? 1.0 : -1.0;
+      for (int q = 0; q < kDim; ++q) in.n[q] = q != k ? 0.0 : (w % 2 == 0) ? 1.0 : -1.0;
       in.b = hsdpm_collision_body{0.0, 0.0, 0.0, {0, 0, 0}, {0, 0, 0}, kInf};
     } else {
       b = static_cast<uint32_t>(partner);
@@ -930,7 +989,7 @@ struct CollisionEngine::Impl {
       for (int k = 0; k < kDim; ++k) norm += dr[k] * dr[k];
       norm = std::sqrt(norm);
       for (int k = 0; k < kDim; ++k) in.n[k] = dr[k] / norm;
-      in.b = body(b, t_abs);
+      write_body(b, t_abs, in.b);
     }
     const bool tc = s.contact_duration > 0.0 &&
                     (in.a.since_last < s.contact_duration || (!wall && in.b.since_last < s.contact_duration));
@@ -957,17 +1016,29 @@ struct CollisionEngine::Impl {
   // the times and choices of earliest_wall(i, 0, dt, kNoPartner, ...). A wall whose reach test fails
   // there is one whose time is not earlier than the best here, so the division for every
   // particle changes nothing but the cost.
-  void sweep_walls() {
+  //
+  // It also finds which particles can reach a wall at all within the step: none flies faster than
+  // speed_limit in a step that completes, so one farther than speed_limit dt from every wall at
+  // its start cannot, whatever its collisions do (the margin covers round-off many times over).
+  // earliest_wall returns at once for the others: in a bed only the particles at the walls are
+  // near one.
+  void sweep_walls(double dt) {
     const uint32_t n = static_cast<uint32_t>(p.size());
     const Hot* h = hot.data();
     const double* radius = radius_of.data();
     double* when_i = sweep_time.data();
     int32_t* who = event_partner.data();
+    near_wall.resize(n);
+    uint8_t* near = near_wall.data();
     const bool wall_x = !s.periodic[0], wall_y = !s.periodic[1];
     const double box_x = s.box[0], box_y = s.box[1];
+    const double within = speed_limit * dt * (1.0 + 1e-6);
 #pragma GCC ivdep
     for (uint32_t i = 0; i < n; ++i) {
       const double r = radius[i];
+      const double x = h[i].x, y = h[i].y;
+      const double gap_x = std::min(x - r, box_x - x - r), gap_y = std::min(y - r, box_y - y - r);
+      near[i] = ((wall_x & (gap_x <= within)) | (wall_y & (gap_y <= within))) ? 1 : 0;
       double best = when_i[i];
       int32_t partner = who[i];
       const double vx = h[i].vx, vy = h[i].vy;
@@ -990,11 +1061,16 @@ struct CollisionEngine::Impl {
   // walls. All particles are at step time 0 here, so positions are read directly and each pair is
   // computed once for both partners; the gap bound rejects almost every pair before the root.
   void sweep(double dt) {
-    if (periodic) sweep_impl<true>(dt);
-    else sweep_impl<false>(dt);
+    if (periodic) {
+      if (uniform_radius) sweep_impl<true, true>(dt);
+      else sweep_impl<true, false>(dt);
+    } else {
+      if (uniform_radius) sweep_impl<false, true>(dt);
+      else sweep_impl<false, false>(dt);
+    }
   }
 
-  template <bool kPeriodic>
+  template <bool kPeriodic, bool kUniform>  // as in predict_impl
   void sweep_impl(double dt) {
     static_assert(kDim == 2, "the sweep is written out for 2D");
     const uint32_t n = static_cast<uint32_t>(p.size());
@@ -1010,13 +1086,14 @@ struct CollisionEngine::Impl {
     for (uint32_t i = 0; i < n; ++i) {
       const V2 ri_pos = V2::load(&h[i].x), vi = V2::load(&h[i].vx);
       const double ri = radius[i];
+      const double uniform_sigma = ri + ri;
       for (uint32_t a = half_start[i]; a < half_start[i + 1]; ++a) {
         const uint32_t j = half_nbr[a];
         V2 dr = ri_pos - V2::load(&h[j].x);
         if constexpr (kPeriodic) dr = dr.wrapped(half, neg_half, box);
         const V2 dv = vi - V2::load(&h[j].vx);
         const double b = (dr * dv).sum();
-        const double sigma = ri + radius[j];
+        const double sigma = kUniform ? uniform_sigma : ri + radius[j];
         const double gap = (dr * dr).sum() - sigma * sigma;
         if (!(gap <= -bound * b)) continue;  // as in predict_impl
         const double when = pair_collision_time(b, gap, (dv * dv).sum());
@@ -1030,7 +1107,7 @@ struct CollisionEngine::Impl {
         }
       }
     }
-    sweep_walls();
+    sweep_walls(dt);
     // A pair that is each other's earliest event is filed once, by its lower slot: the other
     // keeps the partner (so that it is predicted again with it) but no calendar entry, which
     // halves the calendar's work for such pairs and makes its runner-up the next collision rather
