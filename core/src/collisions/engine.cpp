@@ -638,8 +638,8 @@ struct CollisionEngine::Impl {
   void predict(uint32_t i, double t, double dt, int32_t skip) { dispatch_predict<false>(i, t, dt, skip); }
 
   // predict() for a particle that has just collided, which also appends to stale_ the neighbours
-  // whose stored event was with it (except `skip`, its partner): they must predict again, since
-  // the line they were to meet has changed. Found in the prediction's own pass over the list.
+  // whose stored event was with it (its partner among them, most often): they must predict again,
+  // since the line they were to meet has changed. Found in the prediction's own pass over the list.
   void predict_collided(uint32_t i, double t, double dt, int32_t skip) { dispatch_predict<true>(i, t, dt, skip); }
 
   template <bool kCollect>
@@ -682,7 +682,7 @@ struct CollisionEngine::Impl {
       if constexpr (kCollect) {
         // Written always, kept if stale: no branch to mispredict (stale_ has room for two lists).
         stale[n_stale] = j;
-        n_stale += (event_partner[j] == self) & (static_cast<int32_t>(j) != skip);
+        n_stale += event_partner[j] == self;
       }
       const Hot& hj = h[j];
       const V2 vj = V2::load(&hj.vx);
@@ -722,10 +722,13 @@ struct CollisionEngine::Impl {
     if (b >= 0) predict_collided(static_cast<uint32_t>(b), t, dt, static_cast<int32_t>(a));
     // Each neighbour found once: its stored partner was a or b, not both. (Scanning b's list after
     // a's stale neighbours had predicted again would also find one whose new partner is b, and
-    // predict it again to the same result.)
+    // predict it again to the same result.) b itself is found in a's list when its event was
+    // with a, which is why it collided; it has just predicted.
     for (uint32_t q = 0; q < stale_count_; ++q) {
+      const uint32_t k = stale_[q];
+      if (static_cast<int32_t>(k) == b) continue;
       ++counters.events_stale;
-      predict(stale_[q], t, dt, kNoPartner);
+      predict(k, t, dt, kNoPartner);
     }
   }
   // predict_collided's finds: room for the two longest lists (sized at every list build).
