@@ -462,14 +462,16 @@ struct CollisionEngine::Impl {
 
   // ---- neighbour lists ----
 
-  // Builds the lists with the configured skin, widened so that they hold for about two steps when
+  // Builds the lists with the configured skin, widened so that they hold for a step or two when
   // particles are fast (measured on the elastic gas test: rebuilding every step, or holding lists
   // for many steps with a wide skin, are both slower; re-measured on the dense-disk benchmark
-  // after the gap test made distant neighbours cheap: 6 and 8 x v_max dt equal, 4 and 12 x slower).
-  // Sorts the slots by cell first.
+  // after the gap test made distant neighbours cheap: 6 and 8 x v_max dt equal, 4 and 12 x slower;
+  // on the 40,000-particle bubble bed, whose jet sets v_max, 6 x took 7% less engine time than
+  // 8 x, 4 x and 5 x more, 2026-12-15). Sorts the slots by cell first.
+  static constexpr double kSkinSpeedFactor = 6.0;
   void rebuild_neighbor_lists(double dt, double v_max) {
     const uint32_t n = static_cast<uint32_t>(p.size());
-    list_skin = std::max(skin, 8.0 * v_max * dt);
+    list_skin = std::max(skin, kSkinSpeedFactor * v_max * dt);
     for (int k = 0; k < kDim; ++k)
       if (s.periodic[k] && s.box[k] <= 2.0 * (d_max + list_skin))
         throw RunError("a particle at " + std::to_string(v_max) + " m/s flies too far in one step of " +
