@@ -962,16 +962,18 @@ struct CollisionEngine::Impl {
   void count_collision(uint32_t i, double t, double t_abs) {
     cold[i].t_last = t_abs;
     if (step_collisions[i]++ == 0) touched.push_back(i);
-    if (step_collisions[i] > s.max_collisions_per_particle_step) {
-      const uint32_t o = order[i];
-      std::ostringstream msg;
-      msg << "particle " << o << " collided more than " << s.max_collisions_per_particle_step
-          << " times in the step ending at t = " << t_abs
-          << " s (collisions.max_collisions_per_particle_step); this is inelastic collapse or a "
-             "particle trapped by round-off: raise collisions.contact_duration (TC model) or the limit"
-          << jam_note(i, t);
-      throw RunError(msg.str());
-    }
+    if (step_collisions[i] > s.max_collisions_per_particle_step) guard_tripped(i, t, t_abs);
+  }
+
+  // Out of line, so that count_collision (twice in every collision) stays small enough to inline.
+  [[noreturn, gnu::noinline, gnu::cold]] void guard_tripped(uint32_t i, double t, double t_abs) const {
+    std::ostringstream msg;
+    msg << "particle " << order[i] << " collided more than " << s.max_collisions_per_particle_step
+        << " times in the step ending at t = " << t_abs
+        << " s (collisions.max_collisions_per_particle_step); this is inelastic collapse or a "
+           "particle trapped by round-off: raise collisions.contact_duration (TC model) or the limit"
+        << jam_note(i, t);
+    throw RunError(msg.str());
   }
 
   void collide(uint32_t a, int32_t partner, double t, double t_abs) {
