@@ -462,6 +462,53 @@ struct CollisionEngine::Impl {
 
   // ---- neighbour lists ----
 
+  // The half lists (half_start, half_nbr) from the cell list just built, for rebuild_neighbor_lists;
+  // kPeriodic and kUniform as in predict_impl (a wall-bounded box needs no minimum image).
+  template <bool kPeriodic, bool kUniform>
+  void find_half_pairs() {
+    const Hot* h = hot.data();
+    const double* radius = radius_of.data();
+    const V2 half = V2::make(image.half[0], image.half[1]), neg_half = V2::splat(0.0) - half;
+    const V2 box = V2::make(image.box[0], image.box[1]);
+    const double skin_now = list_skin;
+    const double uniform_range = (radius_of[0] + skin_now) + radius_of[0];  // as reach + radius[j] below
+    const double uniform_range2 = uniform_range * uniform_range;
+    size_t len = 0;
+    for (size_t q = 0; q < cells.total(); ++q) {
+      const size_t c = cells.by_rank[q];
+      if (cells.cell_start[q] == cells.cell_start[q + 1]) continue;  // empty: nothing to pair
+      const uint32_t* around = cells.forward.data() + cells.forward_start[q];
+      const int count = static_cast<int>(cells.forward_start[q + 1] - cells.forward_start[q]);
+      // Every candidate is written and kept only if it is in range (no branch to mispredict), so
+      // room for all the candidates of this cell comes first.
+      size_t candidates = 0;
+      for (int m = 0; m < count; ++m) candidates += cells.end(around[m]) - cells.begin(around[m]);
+      const size_t need = len + candidates * (cells.end(c) - cells.begin(c));
+      if (half_nbr.size() < need) half_nbr.resize(std::max(need, 2 * half_nbr.size()));
+      uint32_t* out = half_nbr.data();
+      for (uint32_t i = cells.begin(c); i < cells.end(c); ++i) {
+        const V2 ri_pos = V2::load(&h[i].x);
+        const double reach = radius[i] + skin_now;
+        for (int m = 0; m < count; ++m) {
+          const uint32_t first = around[m] == c ? i + 1 : cells.begin(around[m]);
+          const uint32_t last = cells.end(around[m]);
+          for (uint32_t j = first; j < last; ++j) {
+            V2 dr = ri_pos - V2::load(&h[j].x);
+            if constexpr (kPeriodic) dr = dr.wrapped(half, neg_half, box);
+            double range2 = uniform_range2;
+            if constexpr (!kUniform) {
+              const double range = reach + radius[j];
+              range2 = range * range;
+            }
+            out[len] = j;
+            len += (dr * dr).sum() < range2;
+          }
+        }
+        half_start[i + 1] = static_cast<uint32_t>(len);
+      }
+    }
+  }
+
   // Builds the lists with the configured skin, widened so that they hold for a step or two when
   // particles are fast (measured on the elastic gas test: rebuilding every step, or holding lists
   // for many steps with a wide skin, are both slower; re-measured on the dense-disk benchmark
@@ -509,42 +556,14 @@ struct CollisionEngine::Impl {
     // so only the adjacent cells from the current one on are scanned (a pair across a periodic
     // side is found from the earlier of its two cells). The half list comes out in slot order;
     // the full list is scattered from it.
-    const Hot* h = hot.data();
-    const double* radius = radius_of.data();
     half_start.assign(n + 1, 0);
-    const V2 half = V2::make(image.half[0], image.half[1]), neg_half = V2::splat(0.0) - half;
-    const V2 box = V2::make(image.box[0], image.box[1]);
-    const double skin_now = list_skin;
-    size_t len = 0;
     cells.ensure_forward(s);
-    for (size_t q = 0; q < cells.total(); ++q) {
-      const size_t c = cells.by_rank[q];
-      if (cells.cell_start[q] == cells.cell_start[q + 1]) continue;  // empty: nothing to pair
-      const uint32_t* around = cells.forward.data() + cells.forward_start[q];
-      const int count = static_cast<int>(cells.forward_start[q + 1] - cells.forward_start[q]);
-      // Every candidate is written and kept only if it is in range (no branch to mispredict), so
-      // room for all the candidates of this cell comes first.
-      size_t candidates = 0;
-      for (int m = 0; m < count; ++m) candidates += cells.end(around[m]) - cells.begin(around[m]);
-      const size_t need = len + candidates * (cells.end(c) - cells.begin(c));
-      if (half_nbr.size() < need) half_nbr.resize(std::max(need, 2 * half_nbr.size()));
-      uint32_t* out = half_nbr.data();
-      for (uint32_t i = cells.begin(c); i < cells.end(c); ++i) {
-        const V2 ri_pos = V2::load(&h[i].x);
-        const double reach = radius[i] + skin_now;
-        for (int m = 0; m < count; ++m) {
-          const uint32_t first = around[m] == c ? i + 1 : cells.begin(around[m]);
-          const uint32_t last = cells.end(around[m]);
-          for (uint32_t j = first; j < last; ++j) {
-            V2 dr = ri_pos - V2::load(&h[j].x);
-            dr = dr.wrapped(half, neg_half, box);
-            const double range = reach + radius[j];
-            out[len] = j;
-            len += (dr * dr).sum() < range * range;
-          }
-        }
-        half_start[i + 1] = static_cast<uint32_t>(len);
-      }
+    if (periodic) {
+      if (uniform_radius) find_half_pairs<true, true>();
+      else find_half_pairs<true, false>();
+    } else {
+      if (uniform_radius) find_half_pairs<false, true>();
+      else find_half_pairs<false, false>();
     }
     // half_nbr keeps its size (at least len): the next build writes into it without clearing.
     nbr_start.assign(n + 1, 0);
