@@ -80,6 +80,27 @@ TEST(Engine, WallBounceIsExactAndRecordsTheWallImpulse) {
   EXPECT_NEAR(engine.counters().wall_impulse[0], 3.0 * s.p.mass[0], 1e-15);
 }
 
+TEST(Engine, ASphereMadeFasterThanAnyAtTheStepStartStillFindsTheWall) {
+  // The engine skips the walls in the predictions of a particle farther from every wall than
+  // the flight allowance (1.5 x the fastest speed at the start of the step) x dt. Here a
+  // sphere at rest 1.15 mm from the right wall is hit at 0.1 ms by one of 7/3 its mass at
+  // 1 m/s (elastic, head-on): it leaves at 1.4 m/s, faster than anyone was at the start but
+  // within the allowance (no step repeated), and reaches the wall within the 1 ms step. A bound
+  // on the fastest speed alone (1 mm) would have skipped the wall and let it through.
+  const double width = 0.15, d_b = 0.002, d_a = d_b * std::cbrt(7.0 / 3.0);
+  Bed s(width, 0.5, "frictionless", kElastic);
+  const double x_b = width - 0.5 * d_b - 0.00115;
+  s.add(x_b - 0.5 * (d_a + d_b) - 0.0001, 0.25, 1.0, 0.0, d_a);
+  s.add(x_b, 0.25, 0.0, 0.0, d_b);
+  auto& engine = s.start();
+  engine.advance(1e-3);
+  EXPECT_EQ(engine.counters().steps_repeated, 0u);
+  EXPECT_EQ(engine.counters().collisions_particle_particle, 1u);
+  EXPECT_EQ(engine.counters().collisions_particle_wall, 1u);
+  EXPECT_NEAR(s.p.v[0][1], -1.4, 1e-12);
+  EXPECT_NEAR(s.p.v[0][0], 0.4, 1e-12);
+}
+
 TEST(Engine, APlasticWallImpactHappensOnceEvenWhenRoundOffLeavesTheSphereCreepingIntoTheWall) {
   // e = 0 at the floor: the normal velocity after the impact is v_n + inv_m fl(-v_n / inv_m),
   // which for most masses is not exactly 0 but an ulp or so, often still towards the wall, and
