@@ -27,6 +27,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <type_traits>
 
 #include "event_calendar.hpp"
 #include "hsdpm/collisions/kinematics.hpp"
@@ -462,6 +463,19 @@ struct CollisionEngine::Impl {
 
   // ---- neighbour lists ----
 
+  // Calls f(kPeriodic, kUniform), both std::bool_constant: the pair loops (list build, sweep,
+  // prediction) are compiled for a box with or without periodic sides and for a bed of one size
+  // or several, and this is where the run's case is chosen.
+  template <class F>
+  void specialised(F&& f) const {
+    const auto for_sizes = [&](auto kPeriodic) {
+      if (uniform_radius) f(kPeriodic, std::true_type{});
+      else f(kPeriodic, std::false_type{});
+    };
+    if (periodic) for_sizes(std::true_type{});
+    else for_sizes(std::false_type{});
+  }
+
   // The half lists (half_start, half_nbr) from the cell list just built, for rebuild_neighbor_lists;
   // kPeriodic and kUniform as in predict_impl (a wall-bounded box needs no minimum image).
   template <bool kPeriodic, bool kUniform>
@@ -558,13 +572,9 @@ struct CollisionEngine::Impl {
     // the full list is scattered from it.
     half_start.assign(n + 1, 0);
     cells.ensure_forward(s);
-    if (periodic) {
-      if (uniform_radius) find_half_pairs<true, true>();
-      else find_half_pairs<true, false>();
-    } else {
-      if (uniform_radius) find_half_pairs<false, true>();
-      else find_half_pairs<false, false>();
-    }
+    specialised([&](auto kPeriodic, auto kUniform) {
+      find_half_pairs<decltype(kPeriodic)::value, decltype(kUniform)::value>();
+    });
     // half_nbr keeps its size (at least len): the next build writes into it without clearing.
     nbr_start.assign(n + 1, 0);
     for (uint32_t i = 0; i < n; ++i) {
@@ -665,13 +675,9 @@ struct CollisionEngine::Impl {
 
   template <bool kCollect>
   void dispatch_predict(uint32_t i, double t, double dt, int32_t skip) {
-    if (periodic) {
-      if (uniform_radius) predict_impl<true, true, kCollect>(i, t, dt, skip);
-      else predict_impl<true, false, kCollect>(i, t, dt, skip);
-    } else {
-      if (uniform_radius) predict_impl<false, true, kCollect>(i, t, dt, skip);
-      else predict_impl<false, false, kCollect>(i, t, dt, skip);
-    }
+    specialised([&](auto kPeriodic, auto kUniform) {
+      predict_impl<decltype(kPeriodic)::value, decltype(kUniform)::value, kCollect>(i, t, dt, skip);
+    });
   }
 
   // kUniform: every particle has the radius radius_of[0], so the sum of radii is a constant and
@@ -1068,12 +1074,12 @@ struct CollisionEngine::Impl {
       double best = when_i[i];
       int32_t partner = who[i];
       const double vx = h[i].vx, vy = h[i].vy;
-      const WallAhead ahead_x = wall_ahead(0, h[i].x, vx, r, box_x);
+      const WallAhead ahead_x = wall_ahead(0, x, vx, r, box_x);
       const double when_x = ahead_x.gap <= 0.0 ? 0.0 : ahead_x.gap / std::abs(vx);
       const bool take_x = wall_x & (vx != 0.0) & (when_x < best);
       best = take_x ? when_x : best;
       partner = take_x ? ahead_x.partner : partner;
-      const WallAhead ahead_y = wall_ahead(1, h[i].y, vy, r, box_y);
+      const WallAhead ahead_y = wall_ahead(1, y, vy, r, box_y);
       const double when_y = ahead_y.gap <= 0.0 ? 0.0 : ahead_y.gap / std::abs(vy);
       const bool take_y = wall_y & (vy != 0.0) & (when_y < best);
       best = take_y ? when_y : best;
@@ -1087,13 +1093,9 @@ struct CollisionEngine::Impl {
   // walls. All particles are at step time 0 here, so positions are read directly and each pair is
   // computed once for both partners; the gap bound rejects almost every pair before the root.
   void sweep(double dt) {
-    if (periodic) {
-      if (uniform_radius) sweep_impl<true, true>(dt);
-      else sweep_impl<true, false>(dt);
-    } else {
-      if (uniform_radius) sweep_impl<false, true>(dt);
-      else sweep_impl<false, false>(dt);
-    }
+    specialised([&](auto kPeriodic, auto kUniform) {
+      sweep_impl<decltype(kPeriodic)::value, decltype(kUniform)::value>(dt);
+    });
   }
 
   template <bool kPeriodic, bool kUniform>  // as in predict_impl
