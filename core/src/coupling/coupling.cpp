@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <type_traits>
 
 #include "hsdpm/error.hpp"
 
@@ -46,21 +48,53 @@ struct StencilView {
       : base(s.base.data()), tx(s.tx.data()), ty(s.ty.data()), step_x(s.step_x), step_y(s.step_y), gain(s.gain) {}
 };
 
-// The four nodes and weights of particle a, for one or more gathers (and the scatter) with them.
-struct Nodes {
-  uint32_t i[4];
-  double w[4];
-};
+// Four doubles in one register (two on SSE2): a stencil's four node values or weights, in the
+// order of Stencils (base, +x, +y, +x+y).
+typedef double Quad __attribute__((vector_size(32)));
+typedef long long QuadMask __attribute__((vector_size(32)));
 
-inline Nodes nodes(const StencilView& s, size_t a) {
-  const uint32_t b = s.base[a];
-  const double tx = s.tx[a], lo = s.gain * (1.0 - s.ty[a]), hi = s.gain * s.ty[a];
-  return {{b, b + s.step_x, b + s.step_y, b + s.step_x + s.step_y},
-          {lo * (1.0 - tx), lo * tx, hi * (1.0 - tx), hi * tx}};
+// The weights of particle a on one stencil.
+[[gnu::always_inline]] inline Quad weights(const StencilView& s, size_t a) {
+  const double tx = s.tx[a], ty = s.ty[a], lo = s.gain * (1.0 - ty), hi = s.gain * ty;
+  const Quad x = {1.0 - tx, tx, 1.0 - tx, tx}, y = {lo, lo, hi, hi};
+  return x * y;
 }
 
-inline double gather(const Nodes& n, const double* field) {
-  return n.w[0] * field[n.i[0]] + n.w[1] * field[n.i[1]] + n.w[2] * field[n.i[2]] + n.w[3] * field[n.i[3]];
+// The sums of the lanes of a, b, c and d, in that order: (a0 + a1) + (a2 + a3) and so on.
+[[gnu::always_inline]] inline Quad sums(Quad a, Quad b, Quad c, Quad d) {
+  const QuadMask even = {0, 4, 2, 6}, odd = {1, 5, 3, 7}, low = {0, 1, 4, 5}, high = {2, 3, 6, 7};
+  const Quad ab = __builtin_shuffle(a, b, even) + __builtin_shuffle(a, b, odd);
+  const Quad cd = __builtin_shuffle(c, d, even) + __builtin_shuffle(c, d, odd);
+  return __builtin_shuffle(ab, cd, low) + __builtin_shuffle(ab, cd, high);
+}
+
+[[gnu::always_inline]] inline Quad load(const Quad4& q) {
+  Quad v;
+  std::memcpy(&v, q.v, sizeof v);
+  return v;
+}
+[[gnu::always_inline]] inline void store(Quad4& q, Quad v) { std::memcpy(q.v, &v, sizeof v); }
+
+// Each node's value with those of its three stencil partners, for interpolation by one load per
+// particle instead of four scattered ones (CPUs without fast gathers pay several instructions
+// for each). Nodes whose partners lie beyond the array are never a stencil's base; they get 0.
+void pack_corners(const std::vector<double>& field, const Stencils& s, std::vector<Quad4>& out) {
+  const size_t n = field.size();
+  out.resize(n);
+  const double* f = field.data();
+  const size_t step[4] = {0, s.step_x, s.step_y, size_t{s.step_x} + s.step_y};
+  for (size_t b = 0; b < n; ++b)
+    for (int q = 0; q < 4; ++q) out[b].v[q] = b + step[q] < n ? f[b + step[q]] : 0.0;
+}
+
+// The reverse: sums collected per stencil base added onto the nodes.
+void unpack_corners(const std::vector<Quad4>& in, const Stencils& s, std::vector<double>& field) {
+  const size_t n = field.size();
+  double* f = field.data();
+  const size_t step[4] = {0, s.step_x, s.step_y, size_t{s.step_x} + s.step_y};
+  for (size_t b = 0; b < n; ++b)
+    for (int q = 0; q < 4; ++q)
+      if (b + step[q] < n) f[b + step[q]] += in[b].v[q];
 }
 
 std::string choice_error(const char* key, const std::string& got, const char* allowed) {
@@ -99,6 +133,8 @@ ParticleCoupling::ParticleCoupling(const gas::GasGrid& grid, const CouplingSetti
   for (int k = 0; k < 2; ++k) {
     u_p_[k].assign(n, 0.0);
     f_drag_[k].assign(n, 0.0);
+    source_x_[k].assign(grid.n_xfaces(), Quad4{});
+    source_y_[k].assign(grid.n_yfaces(), Quad4{});
   }
   if (settings.source == SourceModel::two_fluid) {
     const size_t nc = grid.n_cells();
@@ -163,21 +199,32 @@ void ParticleCoupling::drag_and_sources(const Particles& particles, const VoidFr
   compute_stencils(particles);
   const double* sauter = void_fraction.sauter_diameter().data();
   const bool needs_sauter = (drag_.needs() & HSDPM_DRAG_NEEDS_D_SAUTER) != 0;
-  const double *u = fields.u.data(), *v = fields.v.data(), *eps = fields.eps.data(), *rho = fields.rho_g.data();
+  pack_corners(fields.u, sx_, corner_x_[0]);
+  pack_corners(fields.v, sy_, corner_y_[0]);
+  pack_corners(fields.eps, sc_, corner_c_[0]);
+  pack_corners(fields.rho_g, sc_, corner_c_[1]);
+  const Quad4 *u = corner_x_[0].data(), *v = corner_y_[0].data(), *eps = corner_c_[0].data(),
+              *rho = corner_c_[1].data();
   const double *vx = particles.v[0].data(), *vy = particles.v[1].data();
   const StencilView x_faces(sx_), y_faces(sy_), cells(sc_);
   double *eps_p = eps_p_.data(), *rho_p = rho_p_.data(), *slip = slip_.data();
-  // The outputs are distinct from the fields and stencils (the compiler cannot know it): no
-  // runtime overlap checks, and the loop vectorizes with gathers where the CPU has them.
+  // The gas velocity at the particles goes to u_p_ (the kick overwrites it with u at t + dt), so
+  // that the slip is a loop of its own, over plain arrays, which vectorizes.
+  double *ux = u_p_[0].data(), *uy = u_p_[1].data();
+  for (size_t a = 0; a < n; ++a) {
+    const Quad wc = weights(cells, a);
+    const Quad at = sums(weights(x_faces, a) * load(u[x_faces.base[a]]), weights(y_faces, a) * load(v[y_faces.base[a]]),
+                         wc * load(eps[cells.base[a]]), wc * load(rho[cells.base[a]]));
+    ux[a] = at[0];
+    uy[a] = at[1];
+    eps_p[a] = at[2];
+    rho_p[a] = at[3];
+  }
 #pragma GCC ivdep
   for (size_t a = 0; a < n; ++a) {
-    const Nodes c = nodes(cells, a);
-    const double ux = gather(nodes(x_faces, a), u), uy = gather(nodes(y_faces, a), v);
-    eps_p[a] = gather(c, eps);
-    rho_p[a] = gather(c, rho);
     // sqrt of the sum, not std::hypot (a libm call several times dearer): slip speeds are far
     // from overflow and underflow, and the two differ by an ulp at most.
-    const double sx = ux - vx[a], sy = uy - vy[a];
+    const double sx = ux[a] - vx[a], sy = uy[a] - vy[a];
     slip[a] = std::sqrt(sx * sx + sy * sy);
   }
   if (needs_sauter) {
@@ -207,21 +254,23 @@ void ParticleCoupling::drag_and_sources(const Particles& particles, const VoidFr
     two_fluid_sources(particles, void_fraction, fields);
     return;
   }
+  // Per stencil base, the four nodes' shares of K and K v at once, then onto the nodes.
   const double inv_volume = 1.0 / grid_.cell_volume();
-  double *k_x = fields.k_x.data(), *s_x = fields.s_x.data(), *k_y = fields.k_y.data(), *s_y = fields.s_y.data();
+  for (auto* acc : {&source_x_[0], &source_x_[1], &source_y_[0], &source_y_[1]}) std::fill(acc->begin(), acc->end(), Quad4{});
+  Quad4 *k_x = source_x_[0].data(), *s_x = source_x_[1].data(), *k_y = source_y_[0].data(), *s_y = source_y_[1].data();
   for (size_t a = 0; a < n; ++a) {
     const double k = k_p_[a] * inv_volume;
-    const double wvx = vx[a], wvy = vy[a];
-    const Nodes x = nodes(x_faces, a), y = nodes(y_faces, a);
-    for (int q = 0; q < 4; ++q) {
-      const double wx = x.w[q] * k;
-      k_x[x.i[q]] += wx;
-      s_x[x.i[q]] += wx * wvx;
-      const double wy = y.w[q] * k;
-      k_y[y.i[q]] += wy;
-      s_y[y.i[q]] += wy * wvy;
-    }
+    const uint32_t bx = x_faces.base[a], by = y_faces.base[a];
+    const Quad wx = weights(x_faces, a) * k, wy = weights(y_faces, a) * k;
+    store(k_x[bx], load(k_x[bx]) + wx);
+    store(s_x[bx], load(s_x[bx]) + wx * vx[a]);
+    store(k_y[by], load(k_y[by]) + wy);
+    store(s_y[by], load(s_y[by]) + wy * vy[a]);
   }
+  unpack_corners(source_x_[0], sx_, fields.k_x);
+  unpack_corners(source_x_[1], sx_, fields.s_x);
+  unpack_corners(source_y_[0], sy_, fields.k_y);
+  unpack_corners(source_y_[1], sy_, fields.s_y);
 }
 
 void ParticleCoupling::two_fluid_sources(const Particles& particles, const VoidFraction& void_fraction,
@@ -300,37 +349,51 @@ void ParticleCoupling::kick(Particles& particles, const gas::GasFields& fields, 
   const bool implicit = settings_.integration == Integration::semi_implicit;
   double impulse[2] = {0.0, 0.0};
   const size_t n = particles.size();
-  const double *gu = fields.u.data(), *gv = fields.v.data();
+  pack_corners(fields.u, sx_, corner_x_[0]);
+  pack_corners(grad_x_, sx_, corner_x_[1]);
+  pack_corners(fields.v, sy_, corner_y_[0]);
+  pack_corners(grad_y_, sy_, corner_y_[1]);
+  const Quad4 *gu = corner_x_[0].data(), *gx = corner_x_[1].data(), *gv = corner_y_[0].data(), *gy = corner_y_[1].data();
   const StencilView x_faces(sx_), y_faces(sy_);
+  double* f_drag[2] = {f_drag_[0].data(), f_drag_[1].data()};
+  double* u_at[2] = {u_p_[0].data(), u_p_[1].data()};
+  // The gas at the particles first, the pressure gradient parked in f_drag (overwritten below):
+  // the update then runs over plain arrays and vectorizes.
+  for (size_t a = 0; a < n; ++a) {
+    const Quad wx = weights(x_faces, a), wy = weights(y_faces, a);
+    const uint32_t bx = x_faces.base[a], by = y_faces.base[a];
+    const Quad at = sums(wx * load(gu[bx]), wy * load(gv[by]), wx * load(gx[bx]), wy * load(gy[by]));
+    u_at[0][a] = at[0];
+    u_at[1][a] = at[1];
+    f_drag[0][a] = at[2];
+    f_drag[1][a] = at[3];
+  }
   // Locals, not members or the caller's array, in the loop: the velocity stores could otherwise
   // alias them (all doubles) and force a reload per particle.
   const double g[2] = {gravity[0], gravity[1]};
-  const double *grad_x = grad_x_.data(), *grad_y = grad_y_.data();
   const double *inv_mass = particles.inv_mass.data(), *diameter = particles.d.data(), *k_p = k_p_.data();
   double* v_p[2] = {particles.v[0].data(), particles.v[1].data()};
-  double* f_drag[2] = {f_drag_[0].data(), f_drag_[1].data()};
-  double* u_at[2] = {u_p_[0].data(), u_p_[1].data()};
+  const auto update = [&](auto implicit_tag) {
+    constexpr bool implicit = decltype(implicit_tag)::value;
 #pragma GCC ivdep
-  for (size_t a = 0; a < n; ++a) {
-    const Nodes x = nodes(x_faces, a), y = nodes(y_faces, a);
-    const double u[2] = {gather(x, gu), gather(y, gv)};
-    const double grad[2] = {gather(x, grad_x), gather(y, grad_y)};
-    const double inv_m = inv_mass[a];
-    const double d = diameter[a];
-    const double volume = kPi * d * d * d / 6.0;
-    const double k = k_p[a];
-    for (int dim = 0; dim < 2; ++dim) {
-      const double v = v_p[dim][a];
-      const double other = g[dim] - volume * grad[dim] * inv_m;
-      const double v_new = implicit ? (v + dt * (other + k * u[dim] * inv_m)) / (1.0 + dt * k * inv_m)
-                                    : v + dt * (k * (u[dim] - v) * inv_m + other);
-      // The drag force the update applied: K (u - v_start) explicitly, K (u - v_end) implicitly.
-      const double force = k * (u[dim] - (implicit ? v_new : v));
-      f_drag[dim][a] = force;
-      u_at[dim][a] = u[dim];
-      v_p[dim][a] = v_new;
+    for (size_t a = 0; a < n; ++a) {
+      const double inv_m = inv_mass[a];
+      const double d = diameter[a];
+      const double volume = kPi * d * d * d / 6.0;
+      const double k = k_p[a];
+      for (int dim = 0; dim < 2; ++dim) {
+        const double v = v_p[dim][a], u = u_at[dim][a];
+        const double other = g[dim] - volume * f_drag[dim][a] * inv_m;
+        const double v_new = implicit ? (v + dt * (other + k * u * inv_m)) / (1.0 + dt * k * inv_m)
+                                      : v + dt * (k * (u - v) * inv_m + other);
+        // The drag force the update applied: K (u - v_start) explicitly, K (u - v_end) implicitly.
+        f_drag[dim][a] = k * (u - (implicit ? v_new : v));
+        v_p[dim][a] = v_new;
+      }
     }
-  }
+  };
+  if (implicit) update(std::true_type{});
+  else update(std::false_type{});
   // Summed apart, in particle order as before, so that the loop above has no reduction and
   // vectorizes.
   for (int dim = 0; dim < 2; ++dim)

@@ -91,6 +91,12 @@ struct Stencils {
   }
 };
 
+// Four doubles on a 32-byte boundary: one stencil base's four node values, or the shares of its
+// four nodes in a source (coupling.cpp interpolates and scatters through these).
+struct alignas(32) Quad4 {
+  double v[4];
+};
+
 // Counters over the run.
 struct CouplingStats {
   uint64_t drag_calls = 0;         // batched drag-law evaluations
@@ -137,6 +143,9 @@ class ParticleCoupling {
   std::array<std::vector<double>, 2> u_p_, f_drag_;
   std::vector<uint32_t> cell_p_;          // per particle: the cell of its centre
   std::vector<double> grad_x_, grad_y_;   // per face: dp/dx on x-faces, dp/dy on y-faces (kick workspace)
+  // Per stencil base, rebuilt each step: the gas fields with each node's three partners (x faces:
+  // u and dp/dx; y faces: v and dp/dy; cells: eps and rho_g), and the sources' k and s shares.
+  std::array<std::vector<Quad4>, 2> corner_x_, corner_y_, corner_c_, source_x_, source_y_;
   // "two_fluid": per cell.
   std::vector<double> cell_d_, cell_rho_, cell_mu_, cell_eps_, cell_slip_, cell_phi_, cell_beta_;
   std::vector<double> cell_vx_, cell_vy_, cell_vol_;
