@@ -5,6 +5,7 @@
 #include <array>
 #include <utility>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "hsdpm/error.hpp"
@@ -15,6 +16,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+typedef double Pair __attribute__((vector_size(16)));
 
 // Antiderivative of the half chord h(t) = sqrt(r^2 - t^2) for |t| <= r. h as sqrt((r - t)(r + t))
 // and asin(t / r) as atan2(t, h) stay accurate near t = +-r, where a thin sliver of a disc in a
@@ -158,7 +161,7 @@ VoidFractionModel void_fraction_model(const std::string& name) {
 VoidFraction::VoidFraction(const gas::GasGrid& grid, VoidFractionModel model, double min_void_fraction)
     : grid_(grid), model_(model), min_eps_(min_void_fraction),
       area_(grid.n_cells(), 0.0), phi_(grid.n_cells(), 0.0), sauter_(grid.n_cells(), 0.0),
-      area_d_(grid.n_cells(), 0.0), corner_(16, 0.0) {
+      area_d_(grid.n_cells(), 0.0), sums_(grid.n_cells()), corner_(16, 0.0) {
   if (!(min_void_fraction > 0.0 && min_void_fraction < 1.0))
     throw InputError("coupling.min_void_fraction: must be in (0, 1), got " + std::to_string(min_void_fraction));
 }
@@ -166,8 +169,7 @@ VoidFraction::VoidFraction(const gas::GasGrid& grid, VoidFractionModel model, do
 void VoidFraction::compute(const Particles& particles, std::vector<double>& eps) {
   const int nx = static_cast<int>(grid_.nx()), ny = static_cast<int>(grid_.ny());
   const double dx = grid_.dx(), dy = grid_.dy(), x0 = grid_.x0(), y0 = grid_.y0();
-  std::fill(area_.begin(), area_.end(), 0.0);
-  std::fill(area_d_.begin(), area_d_.end(), 0.0);
+  std::fill(sums_.begin(), sums_.end(), CellSums{});
   const double inv_cell_volume = 1.0 / grid_.cell_volume();
   const double inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;
   const size_t n = particles.size();
@@ -175,11 +177,18 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
   const double* py = particles.r[1].data();
   const double* pr = particles.radius.data();
   const double* pd = particles.d.data();
-  double* area = area_.data();
   // Two sums per cell carry all four results: with f = A / (pi R^2) a particle's share of the
   // cell, sum f d^2 = (4 / pi) sum A and sum f d^3 = (4 / pi) sum A d, so the Sauter diameter is
-  // sum A d / sum A, and Phi = sum f pi d^3 / 6 / (dx dy D) = (2/3) sum A d / (dx dy D).
-  double* area_d = area_d_.data();
+  // sum A d / sum A, and Phi = sum f pi d^3 / 6 / (dx dy D) = (2/3) sum A d / (dx dy D). They
+  // are kept side by side, so that a share is one read-modify-write of the pair (A, A d): the
+  // products by 1 and d are those of two separate sums, and so are the results.
+  CellSums* sums = sums_.data();
+  const auto add = [sums](size_t c, double share, double d) {
+    Pair v;
+    std::memcpy(&v, sums[c].v, sizeof v);
+    v += Pair{1.0, d} * share;
+    std::memcpy(sums[c].v, &v, sizeof v);
+  };
   if (step_.size() < n) {  // sized once: no allocation in later steps
     step_.resize(n);
     home_.resize(n);
@@ -226,20 +235,14 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
     if (step != kSeveralLines) {
       const double r = pr[a], disc = kPi * r * r, beyond_line = part_[a];
       const size_t c = static_cast<size_t>(home_[a]), next = c + static_cast<size_t>(step);
-      area[c] += disc - beyond_line;
-      area_d[c] += (disc - beyond_line) * d;
-      area[next] += beyond_line;
-      area_d[next] += beyond_line * d;
+      add(c, disc - beyond_line, d);
+      add(next, beyond_line, d);
       continue;
     }
     const double cx = px[a], cy = py[a], r = pr[a];
     const double disc = kPi * r * r;
     const int i_lo = cell((cx - r - x0) * inv_dx, last_i), i_hi = cell((cx + r - x0) * inv_dx, last_i);
     const int j_lo = cell((cy - r - y0) * inv_dy, last_j), j_hi = cell((cy + r - y0) * inv_dy, last_j);
-    const auto add = [&](size_t c, double share) {
-      area[c] += share;
-      area_d[c] += share * d;
-    };
     // Cell areas by inclusion-exclusion from F(X, Y) = area of the disc left of X and below Y at
     // the grid lines it crosses (the outer lines at -inf / +inf), so each crossing costs one
     // evaluation and the areas add up to the disc's exactly but for round-off. By symmetry through
@@ -262,8 +265,12 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
     for (int l = 0; l < nj; ++l)
       for (int k = 0; k < ni; ++k) {
         const auto at = [&](int kk, int ll) { return corner[ll * (ni + 1) + kk]; };
-        add(grid_.c(i_lo + k, j_lo + l), at(k + 1, l + 1) - at(k, l + 1) - at(k + 1, l) + at(k, l));
+        add(grid_.c(i_lo + k, j_lo + l), at(k + 1, l + 1) - at(k, l + 1) - at(k + 1, l) + at(k, l), d);
       }
+  }
+  for (size_t c = 0; c < sums_.size(); ++c) {
+    area_[c] = sums_[c].v[0];
+    area_d_[c] = sums_[c].v[1];
   }
   const double inv_cell_area = 1.0 / (dx * dy);
   clipped_ = 0;

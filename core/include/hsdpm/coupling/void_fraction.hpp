@@ -71,6 +71,10 @@ class VoidFraction {
   double min_eps_;
   std::vector<double> area_, phi_, sauter_;
   std::vector<double> area_d_;  // per cell: sum of A d over the particles' shares [m^3]
+  struct alignas(16) CellSums {
+    double v[2];  // sum A, sum A d
+  };
+  std::vector<CellSums> sums_;  // per cell, while compute() adds the shares (workspace)
   std::vector<double> corner_;  // F at the grid-line crossings of one disc (workspace)
   // Per particle, from the first pass of compute() (workspaces): the cell of its disc's
   // lower-left corner (ABI layout); the index step to the one other cell it reaches (0 inside one
