@@ -259,6 +259,58 @@ TEST(ClassicDrag, AdapterKpAndBetaEqualThePapersEquations) {
   EXPECT_TRUE(saw_high_re);  // the sweep reaches the C_D = 0.44 branch
 }
 
+// The SDK writes F_d into whichever output the host asked for and derives the others from it:
+// any subset of f_d, k_p and beta gives the same values as all three (bit for bit), and a
+// non-finite F_d anywhere in the batch is an error naming the point, whatever was asked for.
+TEST(ClassicDrag, AdapterGivesTheSameOutputsForAnySubsetAndReportsANonFiniteDrag) {
+  const hsdpm_model* model = hsdpm::sdk::model_descriptor<Gidaspow>();
+  ModelHandle handle(model, kGidaspowDefaults);
+  ASSERT_EQ(handle.status(), HSDPM_OK) << handle.message();
+  std::vector<double> d_p, eps, u_slip;
+  for (double e : {0.4, 0.7, 0.85, 0.99})
+    for (double u : {0.01, 1.0, 30.0}) {
+      d_p.push_back(4e-3);
+      eps.push_back(e);
+      u_slip.push_back(u);
+    }
+  const size_t n = eps.size();
+  const std::vector<double> rho(n, kRhoG), mu(n, kMuG);
+  const auto run = [&](bool f_d, bool k_p, bool beta, std::vector<double> (&out)[3], std::string* message) {
+    for (auto& o : out) o.assign(n, -1.0);
+    hsdpm_drag_batch in = {HSDPM_HEADER_INIT(hsdpm_drag_batch, HSDPM_TYPE_DRAG_BATCH),
+                           n, d_p.data(), rho.data(), mu.data(), eps.data(), u_slip.data(), nullptr, nullptr};
+    hsdpm_drag_result res = {HSDPM_HEADER_INIT(hsdpm_drag_result, HSDPM_TYPE_DRAG_RESULT),
+                             f_d ? out[0].data() : nullptr, k_p ? out[1].data() : nullptr,
+                             beta ? out[2].data() : nullptr, 0};
+    char buf[256] = {};
+    hsdpm_error err = {buf, sizeof buf, 0};
+    const hsdpm_status status = handle.ops<hsdpm_drag_ops>().evaluate(handle.get(), &in, &res, &err);
+    if (message != nullptr) *message = buf;
+    return status;
+  };
+  std::vector<double> all[3];
+  ASSERT_EQ(run(true, true, true, all, nullptr), HSDPM_OK);
+  for (int mask = 0; mask < 8; ++mask) {
+    std::vector<double> some[3];
+    const bool ask[3] = {(mask & 1) != 0, (mask & 2) != 0, (mask & 4) != 0};
+    ASSERT_EQ(run(ask[0], ask[1], ask[2], some, nullptr), HSDPM_OK) << "outputs " << mask;
+    for (int k = 0; k < 3; ++k)
+      for (size_t i = 0; i < n; ++i) {
+        if (ask[k]) EXPECT_EQ(some[k][i], all[k][i]) << "output " << k << " of mask " << mask << " point " << i;
+        else EXPECT_EQ(some[k][i], -1.0) << "output " << k << " not asked for was written";
+      }
+  }
+  // eps = 0 divides by zero in Ergun: F_d is +inf at the 6th point.
+  eps[5] = 0.0;
+  for (int mask = 0; mask < 8; ++mask) {
+    std::vector<double> out[3];
+    std::string message;
+    EXPECT_EQ(run((mask & 1) != 0, (mask & 2) != 0, (mask & 4) != 0, out, &message), HSDPM_E_NUMERICAL)
+        << "outputs " << mask;
+    EXPECT_NE(message.find("drag law produced inf at eps = 0"), std::string::npos) << message;
+  }
+}
+
 TEST(ClassicDrag, SchemasAreWellFormedAndBadParamsAreRejected) {
   for (const hsdpm_model* model : {hsdpm::sdk::model_descriptor<Gidaspow>(),
                                    hsdpm::sdk::model_descriptor<GidaspowBlend>()}) {

@@ -138,7 +138,7 @@ ParticleCoupling::ParticleCoupling(const gas::GasGrid& grid, const CouplingSetti
   }
   if (settings.source == SourceModel::two_fluid) {
     const size_t nc = grid.n_cells();
-    for (auto* a : {&cell_d_, &cell_rho_, &cell_eps_, &cell_slip_, &cell_phi_, &cell_beta_, &cell_vx_, &cell_vy_,
+    for (auto* a : {&cell_d_, &cell_rho_, &cell_eps_, &cell_slip_, &cell_phi_, &cell_out_, &cell_beta_, &cell_vx_, &cell_vy_,
                     &cell_vol_})
       a->assign(nc, 0.0);
     cell_mu_.assign(nc, mu_g);
@@ -313,11 +313,11 @@ void ParticleCoupling::two_fluid_sources(const Particles& particles, const VoidF
                       m, cell_d_.data(), cell_rho_.data(), cell_mu_.data(), cell_eps_.data(), cell_slip_.data(),
                       cell_d_.data(), cell_phi_.data()};
   hsdpm_drag_result out{HSDPM_HEADER_INIT(hsdpm_drag_result, HSDPM_TYPE_DRAG_RESULT), nullptr, nullptr,
-                        cell_slip_.data(), 0};  // beta overwrites the slip, which is no longer needed
+                        cell_out_.data(), 0};
   drag_.evaluate(in, out);
   ++stats_.drag_calls;
   stats_.drag_clamped += out.n_clamped;
-  for (size_t q = 0; q < m; ++q) cell_beta_[cell_index_[q]] = cell_slip_[q];
+  for (size_t q = 0; q < m; ++q) cell_beta_[cell_index_[q]] = cell_out_[q];
   // Faces: the mean of the two cells (ghost cells hold no particles: beta 0).
   for (int j = 0; j < ny; ++j)
     for (int i = 1; i < nx; ++i) {

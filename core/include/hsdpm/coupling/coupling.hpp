@@ -148,6 +148,7 @@ class ParticleCoupling {
   std::array<std::vector<Quad4>, 2> corner_x_, corner_y_, corner_c_, source_x_, source_y_;
   // "two_fluid": per cell.
   std::vector<double> cell_d_, cell_rho_, cell_mu_, cell_eps_, cell_slip_, cell_phi_, cell_beta_;
+  std::vector<double> cell_out_;  // beta of the batch, per cell holding particles
   std::vector<double> cell_vx_, cell_vy_, cell_vol_;
   std::vector<uint32_t> cell_index_;
   CouplingStats stats_;

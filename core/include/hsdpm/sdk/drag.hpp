@@ -38,7 +38,7 @@ struct DragAdapter {
         throw ArgumentError("drag batch: d_p, rho_g, mu_g, eps and u_slip are required");
       if ((T::needs & HSDPM_DRAG_NEEDS_D_SAUTER) && b.n > 0 && b.d_sauter == nullptr)
         throw ArgumentError("drag batch: this law needs d_sauter");
-      for (size_t i = 0; i < b.n; ++i) {
+      const auto point = [&b](size_t i) {
         DragPoint p;
         p.d_p = b.d_p[i];
         p.rho_g = b.rho_g[i];
@@ -48,16 +48,38 @@ struct DragAdapter {
         p.re = p.eps * p.rho_g * p.u_slip * p.d_p / p.mu_g;
         p.d_sauter = b.d_sauter != nullptr ? b.d_sauter[i] : p.d_p;
         p.phi_s = b.phi_s != nullptr ? b.phi_s[i] : 1.0 - p.eps;
-        const double f_d = law.f_d(p);
-        if (!std::isfinite(f_d)) {
-          write_error(err, ("drag law produced " + format_number(f_d) + " at eps = " +
-                            format_number(p.eps) + ", Re = " + format_number(p.re))
-                               .c_str());
-          return HSDPM_E_NUMERICAL;
+        return p;
+      };
+      const auto not_finite = [&](size_t i, double f_d) {
+        const DragPoint p = point(i);
+        write_error(err, ("drag law produced " + format_number(f_d) + " at eps = " + format_number(p.eps) +
+                          ", Re = " + format_number(p.re))
+                             .c_str());
+        return HSDPM_E_NUMERICAL;
+      };
+      // F_d of every point into one of the outputs first, then the check and the outputs in
+      // loops of their own: without the early exit in it the outputs' loop vectorizes, and so does
+      // the first for a law without a library call.
+      double* const f_all = r.f_d != nullptr ? r.f_d : r.k_p != nullptr ? r.k_p : r.beta;
+      if (f_all == nullptr) {  // no output asked for: only the check
+        for (size_t i = 0; i < b.n; ++i) {
+          const double f_d = law.f_d(point(i));
+          if (!std::isfinite(f_d)) return not_finite(i, f_d);
         }
+        return HSDPM_OK;
+      }
+      for (size_t i = 0; i < b.n; ++i) f_all[i] = law.f_d(point(i));
+      bool all_finite = true;
+      for (size_t i = 0; i < b.n; ++i) all_finite &= std::isfinite(f_all[i]);
+      if (!all_finite)
+        for (size_t i = 0; i < b.n; ++i)
+          if (!std::isfinite(f_all[i])) return not_finite(i, f_all[i]);
+      // f_all may be k_p or beta itself: each entry is read before the outputs are written.
+      for (size_t i = 0; i < b.n; ++i) {
+        const double f_d = f_all[i], mu = b.mu_g[i], d = b.d_p[i], eps = b.eps[i];
+        if (r.beta != nullptr) r.beta[i] = 18.0 * mu * eps * (1.0 - eps) * f_d / (d * d);
+        if (r.k_p != nullptr) r.k_p[i] = 3.0 * M_PI * mu * d * eps * f_d;
         if (r.f_d != nullptr) r.f_d[i] = f_d;
-        if (r.k_p != nullptr) r.k_p[i] = 3.0 * M_PI * p.mu_g * p.d_p * p.eps * f_d;
-        if (r.beta != nullptr) r.beta[i] = 18.0 * p.mu_g * p.eps * (1.0 - p.eps) * f_d / (p.d_p * p.d_p);
       }
       return HSDPM_OK;
     });
