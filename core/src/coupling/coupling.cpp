@@ -79,22 +79,32 @@ typedef long long QuadMask __attribute__((vector_size(32)));
 // particle instead of four scattered ones (CPUs without fast gathers pay several instructions
 // for each). Nodes whose partners lie beyond the array are never a stencil's base; they get 0.
 void pack_corners(const std::vector<double>& field, const Stencils& s, std::vector<Quad4>& out) {
-  const size_t n = field.size();
+  const size_t n = field.size(), sx = s.step_x, sy = s.step_y, last = sx + sy;
   out.resize(n);
   const double* f = field.data();
-  const size_t step[4] = {0, s.step_x, s.step_y, size_t{s.step_x} + s.step_y};
-  for (size_t b = 0; b < n; ++b)
-    for (int q = 0; q < 4; ++q) out[b].v[q] = b + step[q] < n ? f[b + step[q]] : 0.0;
+  Quad4* o = out.data();
+  const size_t full = n > last ? n - last : 0;  // every partner in the array (no test per node)
+  for (size_t b = 0; b < full; ++b) o[b] = Quad4{{f[b], f[b + sx], f[b + sy], f[b + last]}};
+  for (size_t b = full; b < n; ++b)
+    o[b] = Quad4{{f[b], b + sx < n ? f[b + sx] : 0.0, b + sy < n ? f[b + sy] : 0.0, b + last < n ? f[b + last] : 0.0}};
 }
 
 // The reverse: sums collected per stencil base added onto the nodes.
 void unpack_corners(const std::vector<Quad4>& in, const Stencils& s, std::vector<double>& field) {
-  const size_t n = field.size();
+  const size_t n = field.size(), sx = s.step_x, sy = s.step_y, last = sx + sy;
   double* f = field.data();
-  const size_t step[4] = {0, s.step_x, s.step_y, size_t{s.step_x} + s.step_y};
-  for (size_t b = 0; b < n; ++b)
-    for (int q = 0; q < 4; ++q)
-      if (b + step[q] < n) f[b + step[q]] += in[b].v[q];
+  const Quad4* q = in.data();
+  const size_t full = n > last ? n - last : 0;
+  for (size_t b = 0; b < full; ++b) {
+    f[b] += q[b].v[0];
+    f[b + sx] += q[b].v[1];
+    f[b + sy] += q[b].v[2];
+    f[b + last] += q[b].v[3];
+  }
+  const size_t step[4] = {0, sx, sy, last};
+  for (size_t b = full; b < n; ++b)  // a partner beyond the array has no share (pack_corners)
+    for (int k = 0; k < 4; ++k)
+      if (b + step[k] < n) f[b + step[k]] += q[b].v[k];
 }
 
 std::string choice_error(const char* key, const std::string& got, const char* allowed) {
