@@ -39,7 +39,8 @@ typedef struct hsdpm_drag_batch {
   /* ABI 1.x: new optional inputs are appended here, never inserted. */
 } hsdpm_drag_batch;
 
-/* Outputs of one batch. Arrays of length n, host-owned; a NULL output is not wanted. */
+/* Outputs of one batch. Arrays of length n, host-owned; a NULL output is not wanted. They must not
+ * overlap the inputs or each other: a law may write an output before it has read every input. */
 typedef struct hsdpm_drag_result {
   hsdpm_header hdr;
   double* f_d;        /* dimensionless drag F_d (see above)               [-]           */
