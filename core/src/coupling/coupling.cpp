@@ -48,7 +48,7 @@ struct StencilView {
       : base(s.base.data()), tx(s.tx.data()), ty(s.ty.data()), step_x(s.step_x), step_y(s.step_y), gain(s.gain) {}
 };
 
-// Four doubles in one register (two on SSE2): a stencil's four node values or weights, in the
+// Four doubles, one AVX register (two on SSE2): a stencil's four node values or weights, in the
 // order of Stencils (base, +x, +y, +x+y).
 typedef double Quad __attribute__((vector_size(32)));
 typedef long long QuadMask __attribute__((vector_size(32)));
