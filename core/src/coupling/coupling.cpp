@@ -3,10 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <type_traits>
 
 #include "hsdpm/error.hpp"
+#include "packed_lanes.hpp"
 
 namespace hsdpm::coupling {
 
@@ -48,9 +48,8 @@ struct StencilView {
       : base(s.base.data()), tx(s.tx.data()), ty(s.ty.data()), step_x(s.step_x), step_y(s.step_y), gain(s.gain) {}
 };
 
-// Four doubles, one AVX register (two on SSE2): a stencil's four node values or weights, in the
-// order of Stencils (base, +x, +y, +x+y).
-typedef double Quad __attribute__((vector_size(32)));
+// A stencil's four node values or weights, in the order of Stencils (base, +x, +y, +x+y).
+using Quad = Lanes4;
 typedef long long QuadMask __attribute__((vector_size(32)));
 
 // The weights of particle a on one stencil.
@@ -67,13 +66,6 @@ typedef long long QuadMask __attribute__((vector_size(32)));
   const Quad cd = __builtin_shuffle(c, d, even) + __builtin_shuffle(c, d, odd);
   return __builtin_shuffle(ab, cd, low) + __builtin_shuffle(ab, cd, high);
 }
-
-[[gnu::always_inline]] inline Quad load(const Quad4& q) {
-  Quad v;
-  std::memcpy(&v, q.v, sizeof v);
-  return v;
-}
-[[gnu::always_inline]] inline void store(Quad4& q, Quad v) { std::memcpy(q.v, &v, sizeof v); }
 
 // Each node's value with those of its three stencil partners, for interpolation by one load per
 // particle instead of four scattered ones (CPUs without fast gathers pay several instructions

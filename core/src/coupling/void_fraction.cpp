@@ -5,10 +5,10 @@
 #include <array>
 #include <utility>
 #include <cmath>
-#include <cstring>
 #include <limits>
 
 #include "hsdpm/error.hpp"
+#include "packed_lanes.hpp"
 
 namespace hsdpm::coupling {
 
@@ -16,8 +16,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-typedef double Pair __attribute__((vector_size(16)));
 
 // Antiderivative of the half chord h(t) = sqrt(r^2 - t^2) for |t| <= r. h as sqrt((r - t)(r + t))
 // and asin(t / r) as atan2(t, h) stay accurate near t = +-r, where a thin sliver of a disc in a
@@ -161,7 +159,7 @@ VoidFractionModel void_fraction_model(const std::string& name) {
 VoidFraction::VoidFraction(const gas::GasGrid& grid, VoidFractionModel model, double min_void_fraction)
     : grid_(grid), model_(model), min_eps_(min_void_fraction),
       area_(grid.n_cells(), 0.0), phi_(grid.n_cells(), 0.0), sauter_(grid.n_cells(), 0.0),
-      area_d_(grid.n_cells(), 0.0), sums_(grid.n_cells()), corner_(16, 0.0) {
+      sums_(grid.n_cells()), corner_(16, 0.0) {
   if (!(min_void_fraction > 0.0 && min_void_fraction < 1.0))
     throw InputError("coupling.min_void_fraction: must be in (0, 1), got " + std::to_string(min_void_fraction));
 }
@@ -169,7 +167,7 @@ VoidFraction::VoidFraction(const gas::GasGrid& grid, VoidFractionModel model, do
 void VoidFraction::compute(const Particles& particles, std::vector<double>& eps) {
   const int nx = static_cast<int>(grid_.nx()), ny = static_cast<int>(grid_.ny());
   const double dx = grid_.dx(), dy = grid_.dy(), x0 = grid_.x0(), y0 = grid_.y0();
-  std::fill(sums_.begin(), sums_.end(), CellSums{});
+  std::fill(sums_.begin(), sums_.end(), PackedDoubles<2>{});
   const double inv_cell_volume = 1.0 / grid_.cell_volume();
   const double inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;
   const size_t n = particles.size();
@@ -182,13 +180,8 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
   // sum A d / sum A, and Phi = sum f pi d^3 / 6 / (dx dy D) = (2/3) sum A d / (dx dy D). They
   // are kept side by side, so that a share is one read-modify-write of the pair (A, A d): the
   // products by 1 and d are those of two separate sums, and so are the results.
-  CellSums* sums = sums_.data();
-  const auto add = [sums](size_t c, double share, double d) {
-    Pair v;
-    std::memcpy(&v, sums[c].v, sizeof v);
-    v += Pair{1.0, d} * share;
-    std::memcpy(sums[c].v, &v, sizeof v);
-  };
+  PackedDoubles<2>* sums = sums_.data();
+  const auto add = [sums](size_t c, double share, double d) { store(sums[c], load(sums[c]) + Lanes2{1.0, d} * share); };
   if (step_.size() < n) {  // sized once: no allocation in later steps
     step_.resize(n);
     home_.resize(n);
@@ -268,16 +261,14 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
         add(grid_.c(i_lo + k, j_lo + l), at(k + 1, l + 1) - at(k, l + 1) - at(k + 1, l) + at(k, l), d);
       }
   }
-  for (size_t c = 0; c < sums_.size(); ++c) {
-    area_[c] = sums_[c].v[0];
-    area_d_[c] = sums_[c].v[1];
-  }
+  for (size_t c = 0; c < sums_.size(); ++c) area_[c] = sums_[c].v[0];
   const double inv_cell_area = 1.0 / (dx * dy);
   clipped_ = 0;
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const size_t c = grid_.c(i, j);
-      phi_[c] = (2.0 / 3.0) * area_d_[c] * inv_cell_volume;
+      const double area_d = sums_[c].v[1];
+      phi_[c] = (2.0 / 3.0) * area_d * inv_cell_volume;
       double e = model_ == VoidFractionModel::hoomans ? hoomans_3d(1.0 - area_[c] * inv_cell_area) : 1.0 - phi_[c];
       e = std::min(e, 1.0);  // a sliver's round-off must not push eps above 1
       if (e < min_eps_) {
@@ -285,7 +276,7 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
         ++clipped_;
       }
       eps[c] = e;
-      sauter_[c] = area_[c] > 0.0 ? area_d_[c] / area_[c] : 0.0;
+      sauter_[c] = area_[c] > 0.0 ? area_d / area_[c] : 0.0;
     }
   for (int j = -1; j <= ny; ++j)
     for (int i = -1; i <= nx; ++i) {

@@ -41,6 +41,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hsdpm/coupling/packed.hpp"
 #include "hsdpm/coupling/void_fraction.hpp"
 #include "hsdpm/gas/fields.hpp"
 #include "hsdpm/gas/grid.hpp"
@@ -91,11 +92,9 @@ struct Stencils {
   }
 };
 
-// Four doubles on a 32-byte boundary: one stencil base's four node values, or the shares of its
-// four nodes in a source (coupling.cpp interpolates and scatters through these).
-struct alignas(32) Quad4 {
-  double v[4];
-};
+// One stencil base's four node values, or the shares of its four nodes in a source (coupling.cpp
+// interpolates and scatters through these).
+using Quad4 = PackedDoubles<4>;
 
 // Counters over the run.
 struct CouplingStats {

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "hsdpm/coupling/packed.hpp"
 #include "hsdpm/gas/grid.hpp"
 #include "hsdpm/particles/particles.hpp"
 
@@ -70,11 +71,8 @@ class VoidFraction {
   VoidFractionModel model_;
   double min_eps_;
   std::vector<double> area_, phi_, sauter_;
-  std::vector<double> area_d_;  // per cell: sum of A d over the particles' shares [m^3]
-  struct alignas(16) CellSums {
-    double v[2];  // sum A, sum A d
-  };
-  std::vector<CellSums> sums_;  // per cell, while compute() adds the shares (workspace)
+  // Per cell: the sums of A [m^2] and of A d [m^3] over the particles' shares, side by side.
+  std::vector<PackedDoubles<2>> sums_;
   std::vector<double> corner_;  // F at the grid-line crossings of one disc (workspace)
   // Per particle, from the first pass of compute() (workspaces): the cell of its disc's
   // lower-left corner (ABI layout); the index step to the one other cell it reaches (0 inside one
