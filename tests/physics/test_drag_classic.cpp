@@ -311,6 +311,35 @@ TEST(ClassicDrag, AdapterGivesTheSameOutputsForAnySubsetAndReportsANonFiniteDrag
   }
 }
 
+// Gidaspow evaluates a batch with its own two-pass path (Ergun everywhere, then Wen-Yu where
+// eps >= the switch); it must give every point exactly what the law gives that point alone, at
+// the switch itself and next to it included, in any order of dense and dilute points.
+TEST(ClassicDrag, GidaspowBatchPathEqualsThePointByPointLaw) {
+  for (const double sw : {0.8, 0.55}) {
+    const std::string params = R"({"switch_void_fraction": )" + std::to_string(sw) + "}";
+    const Gidaspow law(json::parse(params));
+    std::vector<double> d_p, eps, u_slip;
+    for (int k = 0; k < 97; ++k) {  // not a multiple of a vector width
+      const double e = 0.36 + 0.0065 * ((k * 37) % 97);  // 0.36 .. 0.98, scrambled
+      eps.push_back(k % 11 == 0 ? sw : k % 13 == 0 ? std::nextafter(sw, 0.0) : e);
+      d_p.push_back(k % 2 == 0 ? 4e-3 : 1.5e-3);
+      u_slip.push_back(0.02 + 0.35 * (k % 29));
+    }
+    const AbiResult r = evaluate_abi(hsdpm::sdk::model_descriptor<Gidaspow>(), params, d_p, eps, u_slip);
+    ASSERT_EQ(r.status, HSDPM_OK);
+    int dilute = 0;
+    for (size_t i = 0; i < eps.size(); ++i) {
+      hsdpm::sdk::DragPoint p = point(eps[i], eps[i] * kRhoG * u_slip[i] * d_p[i] / kMuG);
+      p.d_p = d_p[i];
+      p.u_slip = u_slip[i];
+      EXPECT_EQ(r.f_d[i], law.f_d(p)) << "switch " << sw << " point " << i << " eps " << eps[i];
+      dilute += eps[i] >= sw;
+    }
+    EXPECT_GT(dilute, 10) << "both laws are exercised";
+    EXPECT_LT(dilute, static_cast<int>(eps.size()) - 10);
+  }
+}
+
 TEST(ClassicDrag, SchemasAreWellFormedAndBadParamsAreRejected) {
   for (const hsdpm_model* model : {hsdpm::sdk::model_descriptor<Gidaspow>(),
                                    hsdpm::sdk::model_descriptor<GidaspowBlend>()}) {

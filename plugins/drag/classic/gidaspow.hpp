@@ -45,6 +45,21 @@ class Gidaspow : public sdk::DragLaw {
     return p.eps < switch_void_fraction_ ? ergun_f_d(p.eps, p.re) : wen_yu_f_d(p.eps, p.re);
   }
 
+  // f_d of every point: Ergun everywhere first, in a loop without a branch or a library call that
+  // vectorizes, then Wen-Yu (two calls to pow) only at the points at or above the switch, about a
+  // tenth of them in a bubbling bed. Point by point, the pows of the dilute points and the branch
+  // between the two laws (whose outcome follows the bubbles, not the order of the particles) were
+  // most of the law's time.
+  void f_d_all(const sdk::DragPoints& points, double* f_d) const {
+    const size_t n = points.size();
+    for (size_t i = 0; i < n; ++i) {
+      const sdk::DragPoint p = points[i];
+      f_d[i] = ergun_f_d(p.eps, p.re);
+    }
+    for (size_t i = 0; i < n; ++i)
+      if (!(points.eps(i) < switch_void_fraction_)) f_d[i] = wen_yu_f_d(points.eps(i), points[i].re);
+  }
+
  private:
   double switch_void_fraction_;
 };

@@ -4,7 +4,16 @@
 //     double f_d(const hsdpm::sdk::DragPoint& p) const;
 // returning the dimensionless drag F_d of hsdpm/abi/hsdpm_drag.h for one particle. The SDK loops
 // over the batch, derives k_p and beta from F_d and checks every result for NaN or Inf.
+//
+// A law that can do a whole batch faster than point by point (one whose common branch is cheap
+// arithmetic and whose library calls are needed only at some points) may also implement
+//     void f_d_all(const hsdpm::sdk::DragPoints& points, double* f_d) const;
+// which must write f_d[i] equal to f_d(points[i]) for every i < points.size(); the SDK then calls
+// it instead of the loop.
 #pragma once
+
+#include <type_traits>
+#include <utility>
 
 #include "hsdpm/abi/hsdpm_drag.h"
 
@@ -22,6 +31,38 @@ struct DragPoint {
   double phi_s;    // local solids fraction [-] (1 - eps when the host gave none)
 };
 
+// The points of one batch, each built on demand from the batch's arrays.
+class DragPoints {
+ public:
+  explicit DragPoints(const hsdpm_drag_batch& batch) : b_(batch) {}
+  size_t size() const { return b_.n; }
+  double eps(size_t i) const { return b_.eps[i]; }
+  DragPoint operator[](size_t i) const {
+    DragPoint p;
+    p.d_p = b_.d_p[i];
+    p.rho_g = b_.rho_g[i];
+    p.mu_g = b_.mu_g[i];
+    p.eps = b_.eps[i];
+    p.u_slip = b_.u_slip[i];
+    p.re = p.eps * p.rho_g * p.u_slip * p.d_p / p.mu_g;
+    p.d_sauter = b_.d_sauter != nullptr ? b_.d_sauter[i] : p.d_p;
+    p.phi_s = b_.phi_s != nullptr ? b_.phi_s[i] : 1.0 - p.eps;
+    return p;
+  }
+
+ private:
+  const hsdpm_drag_batch& b_;
+};
+
+namespace detail {
+template <class T, class = void>
+struct has_f_d_all : std::false_type {};
+template <class T>
+struct has_f_d_all<T, std::void_t<decltype(std::declval<const T&>().f_d_all(std::declval<const DragPoints&>(),
+                                                                            std::declval<double*>()))>>
+    : std::true_type {};
+}  // namespace detail
+
 template <class T>
 struct DragAdapter {
   static constexpr hsdpm_kind kind = HSDPM_KIND_DRAG;
@@ -38,20 +79,9 @@ struct DragAdapter {
         throw ArgumentError("drag batch: d_p, rho_g, mu_g, eps and u_slip are required");
       if ((T::needs & HSDPM_DRAG_NEEDS_D_SAUTER) && b.n > 0 && b.d_sauter == nullptr)
         throw ArgumentError("drag batch: this law needs d_sauter");
-      const auto point = [&b](size_t i) {
-        DragPoint p;
-        p.d_p = b.d_p[i];
-        p.rho_g = b.rho_g[i];
-        p.mu_g = b.mu_g[i];
-        p.eps = b.eps[i];
-        p.u_slip = b.u_slip[i];
-        p.re = p.eps * p.rho_g * p.u_slip * p.d_p / p.mu_g;
-        p.d_sauter = b.d_sauter != nullptr ? b.d_sauter[i] : p.d_p;
-        p.phi_s = b.phi_s != nullptr ? b.phi_s[i] : 1.0 - p.eps;
-        return p;
-      };
+      const DragPoints points(b);
       const auto not_finite = [&](size_t i, double f_d) {
-        const DragPoint p = point(i);
+        const DragPoint p = points[i];
         write_error(err, ("drag law produced " + format_number(f_d) + " at eps = " + format_number(p.eps) +
                           ", Re = " + format_number(p.re))
                              .c_str());
@@ -63,12 +93,14 @@ struct DragAdapter {
       double* const f_all = r.f_d != nullptr ? r.f_d : r.k_p != nullptr ? r.k_p : r.beta;
       if (f_all == nullptr) {  // no output asked for: only the check
         for (size_t i = 0; i < b.n; ++i) {
-          const double f_d = law.f_d(point(i));
+          const double f_d = law.f_d(points[i]);
           if (!std::isfinite(f_d)) return not_finite(i, f_d);
         }
         return HSDPM_OK;
       }
-      for (size_t i = 0; i < b.n; ++i) f_all[i] = law.f_d(point(i));
+      if constexpr (detail::has_f_d_all<T>::value) law.f_d_all(points, f_all);
+      else
+        for (size_t i = 0; i < b.n; ++i) f_all[i] = law.f_d(points[i]);
       bool all_finite = true;
       for (size_t i = 0; i < b.n; ++i) all_finite &= std::isfinite(f_all[i]);
       if (!all_finite)
