@@ -159,3 +159,30 @@ TEST(EventCalendar, AnEmptyStepHasNoTop) {
 }
 
 }  // namespace
+
+// The engine's arrays (and the calendar's) come from HugePageAllocator: from 2 MiB on they start on
+// a 2 MiB boundary (so that whole huge pages back them), smaller ones come from the ordinary
+// allocator; growing across the threshold and shrinking back keep the contents. Under the
+// sanitizers a mismatch between the two ways of allocating and freeing is an error.
+TEST(HugePageAllocator, LargeArraysStartOnAHugePageAndContentsSurviveGrowth) {
+  using hsdpm::detail::HugePageAllocator;
+  using hsdpm::detail::PagedVector;
+  constexpr size_t kHuge = HugePageAllocator<double>::kHugePage;
+  PagedVector<uint32_t> v(1000);
+  for (uint32_t i = 0; i < v.size(); ++i) v[i] = 3 * i + 1;
+  EXPECT_FALSE(HugePageAllocator<uint32_t>::large(v.capacity()));
+  v.resize(kHuge / sizeof(uint32_t) + 7);  // past the threshold: reallocated on a huge page
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(v.data()) % kHuge, 0u);
+  for (uint32_t i = 0; i < 1000; ++i) ASSERT_EQ(v[i], 3 * i + 1) << i;
+  v.back() = 42;
+  v.resize(10);
+  v.shrink_to_fit();  // back to the ordinary allocator
+  for (uint32_t i = 0; i < 10; ++i) ASSERT_EQ(v[i], 3 * i + 1) << i;
+  struct alignas(32) Record {
+    double x[4];
+  };
+  PagedVector<Record> records(kHuge / sizeof(Record));
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(records.data()) % kHuge, 0u);
+  PagedVector<Record> few(3);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(few.data()) % alignof(Record), 0u);
+}

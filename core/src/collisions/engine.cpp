@@ -30,6 +30,7 @@
 #include <type_traits>
 
 #include "event_calendar.hpp"
+#include "huge_pages.hpp"
 #include "hsdpm/collisions/kinematics.hpp"
 #include "hsdpm/error.hpp"
 
@@ -116,13 +117,13 @@ struct CellList {
   std::array<double, kDim> cell_size{};
   // Cells are traversed in the order of rank (cell -> position): row by row, or along a Morton
   // (Z-order) curve, which keeps the cells around any cell close together in that order.
-  std::vector<uint32_t> rank;
-  std::vector<uint32_t> by_rank;  // position -> cell
+  detail::PagedVector<uint32_t> rank;
+  detail::PagedVector<uint32_t> by_rank;  // position -> cell
   bool morton = false;
-  std::vector<uint32_t> cell_start;  // by position: items of the cell at position q are
-  std::vector<uint32_t> cell_items;  // cell_items[cell_start[q] .. cell_start[q + 1])
-  std::vector<uint32_t> cell_of;
-  std::vector<uint32_t> fill;  // build's workspace, kept so that a rebuild allocates nothing
+  detail::PagedVector<uint32_t> cell_start;  // by position: items of the cell at position q are
+  detail::PagedVector<uint32_t> cell_items;  // cell_items[cell_start[q] .. cell_start[q + 1])
+  detail::PagedVector<uint32_t> cell_of;
+  detail::PagedVector<uint32_t> fill;  // build's workspace, kept so that a rebuild allocates nothing
 
   int cell_coord(double x, int k, const EngineSettings& s) const {
     int c = static_cast<int>(std::floor(x / cell_size[k]));
@@ -168,8 +169,8 @@ struct CellList {
   // By position q: the cells adjacent to the cell at q (itself included) that come at q or later
   // in the traversal, in the order adjacent() gives them; CSR, computed once per grid, since a
   // list build visits every cell and most cells hold one or two particles.
-  std::vector<uint32_t> forward_start;
-  std::vector<uint32_t> forward;
+  detail::PagedVector<uint32_t> forward_start;
+  detail::PagedVector<uint32_t> forward;
   void ensure_forward(const EngineSettings& s) {
     if (!forward_start.empty()) return;
     const size_t cells = total();
@@ -274,8 +275,8 @@ struct CollisionEngine::Impl {
 
   // Everything below is indexed by slot: the engine's own order of the particles, sorted by cell
   // at every neighbour-list build. order[slot] is the particle's index in Particles.
-  std::vector<uint32_t> order;
-  std::vector<uint32_t> slot_of;
+  detail::PagedVector<uint32_t> order;
+  detail::PagedVector<uint32_t> slot_of;
 
   // What every prediction reads of a neighbour, packed: its flight within the step as the position
   // it would have had at step time 0 on its current straight line, and its velocity, so that its
@@ -289,11 +290,11 @@ struct CollisionEngine::Impl {
     double x, y, vx, vy;
   };
   static_assert(sizeof(Hot) == 32 && kDim == 2 && kSpin == 1, "the packed record is written out for 2D");
-  std::vector<Hot> hot;
-  std::vector<Hot> hot_scratch;
-  std::vector<double> radius_of;  // by slot, gathered at every list build
+  detail::PagedVector<Hot> hot;
+  detail::PagedVector<Hot> hot_scratch;
+  detail::PagedVector<double> radius_of;  // by slot, gathered at every list build
   bool uniform_radius = false;    // all of radius_of equal (exactly), found at every list build
-  std::vector<uint8_t> near_wall;  // by slot: can reach a wall within this step (sweep_walls)
+  detail::PagedVector<uint8_t> near_wall;  // by slot: can reach a wall within this step (sweep_walls)
   // What a collision reads besides Hot: the inverse mass and moment of inertia (constants,
   // gathered from Particles at every list build), the spin and the time of the last collision
   // (loaded at the start of every step: the caller may set spins between steps; written back for
@@ -301,28 +302,28 @@ struct CollisionEngine::Impl {
   struct Cold {
     double inv_m, inv_i, w, t_last;
   };
-  std::vector<Cold> cold;
-  std::vector<Cold> cold_scratch;
+  detail::PagedVector<Cold> cold;
+  detail::PagedVector<Cold> cold_scratch;
   // The rebuild's workspaces, kept so that a rebuild allocates nothing once the sizes settle.
-  std::vector<uint32_t> order_scratch, fill_scratch;
-  std::vector<uint32_t> step_collisions;  // by slot: collisions in this step
+  detail::PagedVector<uint32_t> order_scratch, fill_scratch;
+  detail::PagedVector<uint32_t> step_collisions;  // by slot: collisions in this step
 
   // Verlet lists, CSR: neighbours of i are nbr[nbr_start[i] .. nbr_start[i + 1]), both directions.
-  std::vector<uint32_t> nbr_start;
-  std::vector<uint32_t> nbr;
+  detail::PagedVector<uint32_t> nbr_start;
+  detail::PagedVector<uint32_t> nbr;
   // The same pairs once each (j > i), for the sweep at the start of a step.
-  std::vector<uint32_t> half_start;
-  std::vector<uint32_t> half_nbr;
+  detail::PagedVector<uint32_t> half_start;
+  detail::PagedVector<uint32_t> half_nbr;
   std::vector<double> build_x, build_y;  // positions at the last build, in Particles' order
   bool lists_valid = false;
 
   // The collision list: earliest event of each particle within the step, its partner here (a
   // particle's slot >= 0, a wall -(1 + wall index), kNoPartner if none) and its time in the
   // calendar. sweep_time is the sweep's scratch, from which the calendar is built.
-  std::vector<double> sweep_time;
-  std::vector<int32_t> event_partner;
+  detail::PagedVector<double> sweep_time;
+  detail::PagedVector<int32_t> event_partner;
   detail::EventCalendar calendar;
-  std::vector<uint32_t> touched;          // slots with step_collisions > 0
+  detail::PagedVector<uint32_t> touched;          // slots with step_collisions > 0
 
   CellList cells;
 
@@ -543,7 +544,7 @@ struct CollisionEngine::Impl {
     // particles in them, are close in memory.
     hot_scratch.resize(n);
     cold_scratch.resize(n);
-    std::vector<uint32_t>& new_order = order_scratch;
+    detail::PagedVector<uint32_t>& new_order = order_scratch;
     new_order.resize(n);
     for (uint32_t m = 0; m < n; ++m) {
       const uint32_t old = cells.cell_items[m];
@@ -583,7 +584,7 @@ struct CollisionEngine::Impl {
     }
     for (uint32_t i = 0; i < n; ++i) nbr_start[i + 1] += nbr_start[i];
     nbr.resize(nbr_start[n]);
-    std::vector<uint32_t>& fill = fill_scratch;
+    detail::PagedVector<uint32_t>& fill = fill_scratch;
     fill.assign(nbr_start.begin(), nbr_start.end() - 1);
     for (uint32_t i = 0; i < n; ++i)
       for (uint32_t a = half_start[i]; a < half_start[i + 1]; ++a) {
@@ -595,8 +596,8 @@ struct CollisionEngine::Impl {
     for (uint32_t i = 0; i < n; ++i) longest = std::max(longest, nbr_start[i + 1] - nbr_start[i]);
     stale_.resize(2 * static_cast<size_t>(longest) + 1);
     // The lists are built at step time 0, where every position is the one just loaded.
-    build_x = p.r[0];
-    build_y = p.r[1];
+    build_x.assign(p.r[0].begin(), p.r[0].end());
+    build_y.assign(p.r[1].begin(), p.r[1].end());
     lists_valid = true;
     ++counters.neighbor_rebuilds;
   }

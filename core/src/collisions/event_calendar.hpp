@@ -8,6 +8,8 @@
 #include <limits>
 #include <vector>
 
+#include "huge_pages.hpp"
+
 namespace hsdpm::detail {
 
 // The calendar of this step's events, ordered by time: a calendar queue (Brown 1988) over the
@@ -50,7 +52,8 @@ class EventCalendar {
     current_ = 0;
   }
   // Files every particle with a finite time; all times lie in [0, horizon].
-  void build(const std::vector<double>& time, double horizon) {
+  template <class Times>
+  void build(const Times& time, double horizon) {
     const uint32_t n = static_cast<uint32_t>(time.size());
     if (entry_.size() != n) reset(n);
     for (uint32_t h = 0; h < size_; ++h) heap_[h] = Node{kNever, 0};
@@ -241,8 +244,8 @@ class EventCalendar {
     place(h);
   }
 
-  std::vector<Entry> entry_;  // by particle
-  std::vector<Node> storage_;
+  PagedVector<Entry> entry_;  // by particle
+  PagedVector<Node> storage_;
   Node* heap_ = nullptr;
   uint32_t size_ = 0;
   std::vector<uint32_t> head_;  // first particle of each bucket's list
