@@ -9,8 +9,9 @@
 //  - the calendar is Hoomans' collision list: each particle stores only its earliest event (time
 //    and partner) within the step, and a calendar queue over the step holds the particles that
 //    have one, ordered by those times. After a collision the two partners, and every neighbour
-//    whose stored partner was one of them, predict their earliest event again; the calendar holds
-//    no stale events;
+//    whose stored partner was one of them, predict their earliest event again, except for a
+//    neighbour that one of the two has just chosen as its next partner: it keeps its entry, and
+//    predicts again when it collides or when that entry comes due (predict_after_collision);
 //  - particle states are delayed: a particle's flight within the step is stored as a straight
 //    line (the point it passes at step time 0 and its velocity), so that nothing is moved until
 //    the step ends; a collision changes a line, not a position;
@@ -322,6 +323,9 @@ struct CollisionEngine::Impl {
   // calendar. sweep_time is the sweep's scratch, from which the calendar is built.
   detail::PagedVector<double> sweep_time;
   detail::PagedVector<int32_t> event_partner;
+  // By slot: the partner's collisions in this step (step_collisions) when the event was
+  // predicted; if the partner's count has moved on when the event comes due, the event is void.
+  detail::PagedVector<uint32_t> partner_count;
   detail::EventCalendar calendar;
   detail::PagedVector<uint32_t> touched;          // slots with step_collisions > 0
 
@@ -352,6 +356,7 @@ struct CollisionEngine::Impl {
     step_collisions.assign(n, 0);
     sweep_time.assign(n, kInf);
     event_partner.assign(n, kNoPartner);
+    partner_count.assign(n, 0);
     calendar.reset(n);
     for (int k = 0; k < kDim; ++k)
       if (s.periodic[k] && s.box[k] <= 2.0 * (d_max + skin))
@@ -738,6 +743,7 @@ struct CollisionEngine::Impl {
       partner = kNoPartner;
     }
     event_partner[i] = partner;
+    partner_count[i] = partner >= 0 ? step_collisions[partner] : 0;
     calendar.set(i, best);
     ++counters.events_scheduled;
   }
@@ -752,9 +758,22 @@ struct CollisionEngine::Impl {
     // a's stale neighbours had predicted again would also find one whose new partner is b, and
     // predict it again to the same result.) b itself is found in a's list when its event was
     // with a, which is why it collided; it has just predicted.
+    //
+    // A stale neighbour that a or b has just chosen as its next partner may keep its calendar
+    // entry instead. The entry's time is still no later than any event it can have (its other
+    // partners' lines are those it predicted against, or they have predicted again since, and a
+    // and b have just predicted against it), so the calendar stays right; the neighbour predicts
+    // again when it collides with a or b, as in a bed it most often does first, or when the entry
+    // comes to the top, where collisions_in_order sees that its partner has collided since. Any
+    // other stale neighbour predicts now, while its neighbourhood is in cache: in a gas its entry
+    // would come to the top anyway. One without an entry (the second of a pair the sweep filed
+    // once) must predict now.
+    const int32_t next_a = event_partner[a], next_b = b >= 0 ? event_partner[b] : kNoPartner;
     for (uint32_t q = 0; q < stale_count_; ++q) {
       const uint32_t k = stale_[q];
       if (static_cast<int32_t>(k) == b) continue;
+      const bool met_again = static_cast<int32_t>(k) == next_a || static_cast<int32_t>(k) == next_b;
+      if (met_again && calendar.filed(k)) continue;
       ++counters.events_stale;
       predict(k, t, dt, kNoPartner);
     }
@@ -1002,12 +1021,53 @@ struct CollisionEngine::Impl {
     throw RunError(msg.str());
   }
 
+  // The invariant checker's test of every collision: the two bodies touch (the distance of the
+  // centres is the sum of the radii, or the gap to the wall is 0, to kContactTolerance of the sum
+  // of radii) and two particles do not recede (their normal relative speed is not above
+  // kContactTolerance of their relative speed: a grazing pair meets with none, to round-off). An
+  // event processed after one of its partners had changed course would fail it.
+  static constexpr double kContactTolerance = 1e-6;
+  [[gnu::noinline, gnu::cold]] void check_contact(uint32_t a, int32_t partner, double t, double t_abs,
+                                                  double distance) const {
+    double gap, sigma;
+    std::string with;
+    if (partner >= 0) {
+      const uint32_t b = static_cast<uint32_t>(partner);
+      sigma = radius_of[a] + radius_of[b];
+      gap = distance - sigma;
+      with = "particle " + std::to_string(order[b]);
+    } else {
+      const int w = -partner - 1, k = w / 2;
+      const double x = position_at(a, k, t);
+      sigma = 2.0 * radius_of[a];
+      gap = (w % 2 == 0 ? x : s.box[k] - x) - radius_of[a];
+      with = "wall " + std::to_string(w);
+    }
+    double receding = 0.0, speed = 0.0;  // normal and whole relative speed [m/s]
+    if (partner >= 0 && distance > 0.0) {
+      const uint32_t b = static_cast<uint32_t>(partner);
+      double dr[kDim] = {position_at(a, 0, t) - position_at(b, 0, t), position_at(a, 1, t) - position_at(b, 1, t)};
+      wrap_separation(dr);
+      const double dvx = hot[a].vx - hot[b].vx, dvy = hot[a].vy - hot[b].vy;
+      receding = (dr[0] * dvx + dr[1] * dvy) / distance;
+      speed = std::sqrt(dvx * dvx + dvy * dvy);
+    }
+    if (std::abs(gap) <= kContactTolerance * sigma && receding <= kContactTolerance * speed) return;
+    std::ostringstream msg;
+    msg.precision(17);
+    msg << "invariant: particle " << order[a] << " collided with " << with << " at t = " << t_abs
+        << " s with a gap of " << gap << " m between them (sum of radii " << sigma
+        << " m) and a normal relative speed of " << receding << " m/s (positive: receding)";
+    throw RunError(msg.str());
+  }
+
   void collide(uint32_t a, int32_t partner, double t, double t_abs) {
     hsdpm_collision_input& in = collision_in;
     hsdpm_collision_output& out = collision_out;
     write_body(a, t_abs, in.a);
     const bool wall = partner < 0;
     uint32_t b = 0;
+    double norm = 0.0;  // distance of the centres (pairs)
     in.flags = 0;
     if (wall) {
       const int w = -partner - 1, k = w / 2;
@@ -1017,13 +1077,14 @@ struct CollisionEngine::Impl {
     } else {
       b = static_cast<uint32_t>(partner);
       double dr[kDim] = {position_at(a, 0, t) - position_at(b, 0, t), position_at(a, 1, t) - position_at(b, 1, t)};
-      double norm = 0.0;
+      norm = 0.0;
       wrap_separation(dr);
       for (int k = 0; k < kDim; ++k) norm += dr[k] * dr[k];
       norm = std::sqrt(norm);
       for (int k = 0; k < kDim; ++k) in.n[k] = dr[k] / norm;
       write_body(b, t_abs, in.b);
     }
+    if (s.check_invariants) check_contact(a, partner, t, t_abs, wall ? 0.0 : norm);
     const bool tc = s.contact_duration > 0.0 &&
                     (in.a.since_last < s.contact_duration || (!wall && in.b.since_last < s.contact_duration));
     if (tc) {
@@ -1109,6 +1170,7 @@ struct CollisionEngine::Impl {
     int32_t* who = event_partner.data();
     std::fill(sweep_time.begin(), sweep_time.end(), dt);  // "nothing until dt"
     std::fill(event_partner.begin(), event_partner.end(), kNoPartner);
+    std::fill(partner_count.begin(), partner_count.end(), 0u);  // no one has collided yet
     const double bound = kGapBound * dt;
     const V2 half = V2::make(image.half[0], image.half[1]), neg_half = V2::splat(0.0) - half;
     const V2 box = V2::make(image.box[0], image.box[1]);
@@ -1164,6 +1226,12 @@ struct CollisionEngine::Impl {
       if (t > dt) break;
       const uint32_t a = calendar.top();
       const int32_t b = event_partner[a];
+      if (b >= 0 && step_collisions[b] != partner_count[a]) {
+        // The partner has collided since a predicted (predict_after_collision): predict again.
+        ++counters.events_stale;
+        predict(a, t, dt, kNoPartner);
+        continue;
+      }
       prefetch_collision(a);
       if (b >= 0) prefetch_collision(static_cast<uint32_t>(b));
       // Most often the next collision is the runner-up's: its records are asked for a whole

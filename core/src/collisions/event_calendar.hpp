@@ -89,6 +89,8 @@ class EventCalendar {
   }
   static constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();  // no particle, end of a list
   double top_time() const { return heap_[0].t; }
+  // Whether particle i has an event in the calendar.
+  bool filed(uint32_t i) const { return entry_[i].where != kAbsent; }
   // Particle i's event time is now t (+inf: none). Any t is filed correctly; in the engine none is
   // earlier than the top's.
   void set(uint32_t i, double t) {
