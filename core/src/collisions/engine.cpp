@@ -294,7 +294,7 @@ struct CollisionEngine::Impl {
   detail::PagedVector<Hot> hot;
   detail::PagedVector<Hot> hot_scratch;
   detail::PagedVector<double> radius_of;  // by slot, gathered at every list build
-  bool uniform_radius = false;    // all of radius_of equal (exactly), found at every list build
+  bool uniform_radius = false;  // all of radius_of equal (exactly), found at every list build
   detail::PagedVector<uint8_t> near_wall;  // by slot: can reach a wall within this step (sweep_walls)
   // What a collision reads besides Hot: the inverse mass and moment of inertia (constants,
   // gathered from Particles at every list build), the spin and the time of the last collision
@@ -327,7 +327,7 @@ struct CollisionEngine::Impl {
   // predicted; if the partner's count has moved on when the event comes due, the event is void.
   detail::PagedVector<uint32_t> partner_count;
   detail::EventCalendar calendar;
-  detail::PagedVector<uint32_t> touched;          // slots with step_collisions > 0
+  detail::PagedVector<uint32_t> touched;  // slots with step_collisions > 0
 
   CellList cells;
 
@@ -1027,8 +1027,9 @@ struct CollisionEngine::Impl {
   // kContactTolerance of their relative speed: a grazing pair meets with none, to round-off). An
   // event processed after one of its partners had changed course would fail it.
   static constexpr double kContactTolerance = 1e-6;
+  // distance and normal (from the partner to a) are those collide() computed for a pair.
   [[gnu::noinline, gnu::cold]] void check_contact(uint32_t a, int32_t partner, double t, double t_abs,
-                                                  double distance) const {
+                                                  double distance, const double* normal) const {
     double gap, sigma;
     std::string with;
     if (partner >= 0) {
@@ -1044,12 +1045,10 @@ struct CollisionEngine::Impl {
       with = "wall " + std::to_string(w);
     }
     double receding = 0.0, speed = 0.0;  // normal and whole relative speed [m/s]
-    if (partner >= 0 && distance > 0.0) {
+    if (partner >= 0) {
       const uint32_t b = static_cast<uint32_t>(partner);
-      double dr[kDim] = {position_at(a, 0, t) - position_at(b, 0, t), position_at(a, 1, t) - position_at(b, 1, t)};
-      wrap_separation(dr);
       const double dvx = hot[a].vx - hot[b].vx, dvy = hot[a].vy - hot[b].vy;
-      receding = (dr[0] * dvx + dr[1] * dvy) / distance;
+      receding = normal[0] * dvx + normal[1] * dvy;
       speed = std::sqrt(dvx * dvx + dvy * dvy);
     }
     if (std::abs(gap) <= kContactTolerance * sigma && receding <= kContactTolerance * speed) return;
@@ -1077,14 +1076,13 @@ struct CollisionEngine::Impl {
     } else {
       b = static_cast<uint32_t>(partner);
       double dr[kDim] = {position_at(a, 0, t) - position_at(b, 0, t), position_at(a, 1, t) - position_at(b, 1, t)};
-      norm = 0.0;
       wrap_separation(dr);
       for (int k = 0; k < kDim; ++k) norm += dr[k] * dr[k];
       norm = std::sqrt(norm);
       for (int k = 0; k < kDim; ++k) in.n[k] = dr[k] / norm;
       write_body(b, t_abs, in.b);
     }
-    if (s.check_invariants) check_contact(a, partner, t, t_abs, wall ? 0.0 : norm);
+    if (s.check_invariants) check_contact(a, partner, t, t_abs, norm, in.n);
     const bool tc = s.contact_duration > 0.0 &&
                     (in.a.since_last < s.contact_duration || (!wall && in.b.since_last < s.contact_duration));
     if (tc) {

@@ -13,8 +13,8 @@
 
 #include <cstddef>
 #include <cstdlib>
-#include <memory>
 #include <limits>
+#include <memory>
 #include <new>
 #include <vector>
 
@@ -40,7 +40,7 @@ struct HugePageAllocator {
 
   T* allocate(size_t n) {
     if (!large(n)) return std::allocator<T>{}.allocate(n);
-    if (n > std::numeric_limits<size_t>::max() / sizeof(T) - kHugePage) throw std::bad_alloc();
+    if (n > (std::numeric_limits<size_t>::max() - kHugePage) / sizeof(T)) throw std::bad_alloc();  // rounding up overflows
     const size_t bytes = (n * sizeof(T) + kHugePage - 1) / kHugePage * kHugePage;
     void* p = std::aligned_alloc(kHugePage, bytes);
     if (p == nullptr) throw std::bad_alloc();

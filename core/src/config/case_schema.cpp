@@ -136,7 +136,7 @@ const char* const kCaseSchema = R"json(
         },
         "check_invariants": {
           "type": "boolean", "default": false,
-          "description": "Check after every time step that no particles overlap, all are inside the box and the state is finite (slow; always on in debug builds)."
+          "description": "Check after every time step that no particles overlap, all are inside the box and the state is finite, and at every collision that the two bodies touch and do not recede (slow; always on in debug builds)."
         }
       }
     },
