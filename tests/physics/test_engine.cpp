@@ -2,7 +2,8 @@
 // and wall bounces move particles exactly to the collision time (closed-form positions to 1e-12),
 // the collision time agrees with a brute-force root search, an elastic frictionless gas conserves
 // energy and momentum over a million collisions and relaxes to the 2D Maxwell-Boltzmann speed
-// distribution, and pairs across a periodic side collide; the engine's internal (spatially sorted)
+// distribution, a bidisperse periodic gas misses no pair, and pairs across a periodic side
+// collide; the engine's internal (spatially sorted)
 // order of the particles is invisible to the caller, velocities and spins the caller changes
 // between steps are used, and spins, collision clocks and counts come back to the caller; a step
 // stopped by the guard leaves the particles untouched, and one whose speeds outrun the neighbour
@@ -256,6 +257,52 @@ TEST(Engine, ElasticGasConservesEnergyAndRelaxesToMaxwellBoltzmann) {
   EXPECT_LT(ks, 1.63 / std::sqrt(double(speeds.size()))) << "not Maxwell-Boltzmann";
   // ... and it is far from the initial single-speed state (where D would be ~0.6).
   EXPECT_GT(speeds.back() / speeds.front(), 10.0);
+}
+
+TEST(Engine, ABidisperseGasInAPeriodicBoxMissesNoPair) {
+  // 150 disks of 4 mm among 3000 of 1 mm (area fraction 0.4, periodic both ways, elastic,
+  // frictionless, random directions at 1 m/s). The cells are sized by the large disks, so a cell
+  // holds many small ones and a large disk lists dozens of neighbours: the list build's copies
+  // and compactions run over several groups, not one. A pair the lists left out would pass
+  // through itself; the invariant checker (every step, independent of the lists) finds the
+  // overlap. Energy is conserved to 1e-9 relative as in the monodisperse gas.
+  const int n_large = 150, n_small = 3000;
+  const double d_large = 4e-3, d_small = 1e-3;
+  const double solid = M_PI / 4 * (n_large * d_large * d_large + n_small * d_small * d_small);
+  const double width = std::sqrt(solid / 0.4);
+  Bed s(width, width, "frictionless", kElastic);
+  s.settings.periodic = {true, true};
+  hsdpm::sdk::CounterRng rng(13, 0, 0);
+  std::vector<double> x, y, d;
+  const auto fits = [&](double xc, double yc, double dc) {
+    for (size_t k = 0; k < x.size(); ++k) {
+      double dx = std::abs(xc - x[k]), dy = std::abs(yc - y[k]);
+      dx = std::min(dx, width - dx);
+      dy = std::min(dy, width - dy);
+      if (dx * dx + dy * dy < 1.0001 * 0.25 * (dc + d[k]) * (dc + d[k])) return false;
+    }
+    return true;
+  };
+  for (int k = 0; k < n_large + n_small; ++k) {
+    const double dc = k < n_large ? d_large : d_small;
+    for (int tries = 0;; ++tries) {
+      ASSERT_LT(tries, 100000) << "could not place disk " << k;
+      const double xc = width * rng.uniform(), yc = width * rng.uniform();
+      if (!fits(xc, yc, dc)) continue;
+      x.push_back(xc);
+      y.push_back(yc);
+      d.push_back(dc);
+      const double angle = 2 * M_PI * rng.uniform();
+      s.add(xc, yc, std::cos(angle), std::sin(angle), dc);
+      break;
+    }
+  }
+  auto& engine = s.start();
+  const double e0 = s.kinetic();
+  for (int step = 0; step < 200; ++step) engine.advance(5e-5);  // 0.05 small diameters at 1 m/s
+  EXPECT_GT(engine.counters().collisions_particle_particle, 20000u);
+  EXPECT_GT(engine.counters().neighbor_rebuilds, 20u);
+  EXPECT_NEAR(s.kinetic() / e0, 1.0, 1e-9);
 }
 
 TEST(Engine, IndexOrderOfTheParticlesDoesNotChangeThePhysics) {

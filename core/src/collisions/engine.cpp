@@ -35,7 +35,9 @@
 #include "hsdpm/collisions/kinematics.hpp"
 #include "hsdpm/error.hpp"
 
-#if defined(__SSE2__)
+#if defined(__AVX2__)
+#include <immintrin.h>
+#elif defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
@@ -111,6 +113,114 @@ struct V2 {
 };
 #endif
 
+// The candidates of one cell's pair search (find_half_pairs), side by side; kCloseLanes entries
+// past the last may be read (and ignored).
+constexpr uint32_t kCloseLanes = 4;
+// The lists' copies go by groups of this many entries and may run this far past the last.
+constexpr uint32_t kListPad = 8;
+struct Candidates {
+  detail::PagedVector<double> x, y, radius;
+  detail::PagedVector<uint32_t> slot;
+  void resize(size_t n) {
+    x.resize(n);
+    y.resize(n);
+    radius.resize(n);
+    slot.resize(n);
+  }
+};
+// What the pair search keeps a candidate by: the minimum image (Image's box and half per
+// direction) and, for equal radii, the square of the listed range.
+struct CloseTest {
+  double half[2], box[2];
+  double uniform_range2;
+};
+
+// The bits of lanes [from, to) of a group of four starting at lane 0 (from and to in any range).
+inline unsigned lane_bits(int64_t from, int64_t to) {
+  const auto below = [](int64_t k) { return k <= 0 ? 0u : k >= 4 ? 15u : (1u << k) - 1u; };
+  return below(to) & ~below(from);
+}
+
+// Appends to out[len ..] the slot of every candidate m in [0, total) except [skip_from, skip_to)
+// that is closer to (xi, yi) than the range (reach + its radius, or uniform_range2 squared), in
+// candidate order, and returns the new length. out has room for kCloseLanes entries past the
+// last candidate it could keep. The same operations as the scalar test of the lists (V2), so
+// the same pairs.
+template <bool kPeriodic, bool kUniform>
+inline size_t close_candidates(const Candidates& near, uint32_t total, uint32_t skip_from, uint32_t skip_to, double xi,
+                               double yi, double reach, const CloseTest& test, uint32_t* out, size_t len) {
+  const double *cx = near.x.data(), *cy = near.y.data(), *cr = near.radius.data();
+  const uint32_t* slot = near.slot.data();
+#if defined(__AVX2__)
+  // Per mask of kept lanes, the byte shuffle that packs their slots to the front.
+  static constexpr auto kPack = [] {
+    struct Table {
+      alignas(16) uint8_t byte[16][16];
+    } t{};
+    for (unsigned m = 0; m < 16; ++m) {
+      unsigned at = 0;
+      for (unsigned lane = 0; lane < 4; ++lane)
+        if (m & (1u << lane)) {
+          for (unsigned b = 0; b < 4; ++b) t.byte[m][4 * at + b] = static_cast<uint8_t>(4 * lane + b);
+          ++at;
+        }
+      for (unsigned k = 4 * at; k < 16; ++k) t.byte[m][k] = 0x80;  // zero
+    }
+    return t;
+  }();
+  const __m256d x = _mm256_set1_pd(xi), y = _mm256_set1_pd(yi), reach4 = _mm256_set1_pd(reach);
+  const __m256d range2_uniform = _mm256_set1_pd(test.uniform_range2);
+  const __m256d half_x = _mm256_set1_pd(test.half[0]), half_y = _mm256_set1_pd(test.half[1]);
+  const __m256d neg_half_x = _mm256_sub_pd(_mm256_setzero_pd(), half_x);
+  const __m256d neg_half_y = _mm256_sub_pd(_mm256_setzero_pd(), half_y);
+  const __m256d box_x = _mm256_set1_pd(test.box[0]), box_y = _mm256_set1_pd(test.box[1]);
+  for (uint32_t m = 0; m < total; m += kCloseLanes) {
+    __m256d dx = _mm256_sub_pd(x, _mm256_loadu_pd(cx + m));
+    __m256d dy = _mm256_sub_pd(y, _mm256_loadu_pd(cy + m));
+    if constexpr (kPeriodic) {
+      dx = _mm256_add_pd(dx, _mm256_sub_pd(_mm256_and_pd(_mm256_cmp_pd(dx, neg_half_x, _CMP_LT_OQ), box_x),
+                                           _mm256_and_pd(_mm256_cmp_pd(dx, half_x, _CMP_GT_OQ), box_x)));
+      dy = _mm256_add_pd(dy, _mm256_sub_pd(_mm256_and_pd(_mm256_cmp_pd(dy, neg_half_y, _CMP_LT_OQ), box_y),
+                                           _mm256_and_pd(_mm256_cmp_pd(dy, half_y, _CMP_GT_OQ), box_y)));
+    }
+    // C++ lets GCC fuse a product into the sum (-ffp-contract=fast is its default outside ISO C);
+    // the scalar test sums two rounded squares, so these must stay two rounded squares too.
+    __m256d dx2 = _mm256_mul_pd(dx, dx), dy2 = _mm256_mul_pd(dy, dy);
+    __asm__("" : "+x"(dx2), "+x"(dy2));
+    const __m256d d2 = _mm256_add_pd(dx2, dy2);
+    __m256d range2 = range2_uniform;
+    if constexpr (!kUniform) {
+      const __m256d range = _mm256_add_pd(reach4, _mm256_loadu_pd(cr + m));
+      range2 = _mm256_mul_pd(range, range);
+    }
+    const unsigned kept = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(d2, range2, _CMP_LT_OQ))) &
+                          lane_bits(0, int64_t{total} - m) &
+                          ~lane_bits(int64_t{skip_from} - m, int64_t{skip_to} - m);
+    const __m128i slots = _mm_loadu_si128(reinterpret_cast<const __m128i*>(slot + m));
+    const __m128i packed = _mm_shuffle_epi8(slots, _mm_load_si128(reinterpret_cast<const __m128i*>(kPack.byte[kept])));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + len), packed);
+    len += static_cast<size_t>(__builtin_popcount(kept));
+  }
+  (void)reach;
+#else
+  const V2 pos = V2::make(xi, yi);
+  const V2 half = V2::make(test.half[0], test.half[1]), neg_half = V2::splat(0.0) - half;
+  const V2 box = V2::make(test.box[0], test.box[1]);
+  for (uint32_t m = 0; m < total; ++m) {
+    V2 dr = pos - V2::make(cx[m], cy[m]);
+    if constexpr (kPeriodic) dr = dr.wrapped(half, neg_half, box);
+    double range2 = test.uniform_range2;
+    if constexpr (!kUniform) {
+      const double range = reach + cr[m];
+      range2 = range * range;
+    }
+    out[len] = slot[m];
+    len += ((dr * dr).sum() < range2) & (m < skip_from || m >= skip_to);
+  }
+#endif
+  return len;
+}
+
 // Particles bucketed into a uniform grid of cells at least `range` on a side (row-major cells,
 // items of a cell contiguous). Periodic directions wrap.
 struct CellList {
@@ -129,8 +239,13 @@ struct CellList {
   int cell_coord(double x, int k, const EngineSettings& s) const {
     int c = static_cast<int>(std::floor(x / cell_size[k]));
     if (s.periodic[k]) {
-      c %= n_cells[k];
-      if (c < 0) c += n_cells[k];
+      // The engine wraps positions into the box at every step, so one shift is the usual case
+      // (x = box rounds to n_cells); the division of the remainder costs more than the rest.
+      c += (c < 0 ? n_cells[k] : 0) - (c >= n_cells[k] ? n_cells[k] : 0);
+      if (c < 0 || c >= n_cells[k]) {
+        c %= n_cells[k];
+        if (c < 0) c += n_cells[k];
+      }
     } else {
       c = std::clamp(c, 0, n_cells[k] - 1);
     }
@@ -167,9 +282,9 @@ struct CellList {
     forward_start.clear();
   }
 
-  // By position q: the cells adjacent to the cell at q (itself included) that come at q or later
-  // in the traversal, in the order adjacent() gives them; CSR, computed once per grid, since a
-  // list build visits every cell and most cells hold one or two particles.
+  // By position q: the positions of the cells adjacent to the cell at q (itself included) that
+  // come at q or later in the traversal, in the order adjacent() gives them; CSR, computed once
+  // per grid, since a list build visits every cell and most cells hold one or two particles.
   detail::PagedVector<uint32_t> forward_start;
   detail::PagedVector<uint32_t> forward;
   void ensure_forward(const EngineSettings& s) {
@@ -181,7 +296,7 @@ struct CellList {
     for (size_t q = 0; q < cells; ++q) {
       const int count = adjacent(by_rank[q], s, around);
       for (int m = 0; m < count; ++m)
-        if (rank[around[m]] >= q) forward.push_back(static_cast<uint32_t>(around[m]));
+        if (rank[around[m]] >= q) forward.push_back(rank[around[m]]);
       forward_start[q + 1] = static_cast<uint32_t>(forward.size());
     }
   }
@@ -315,6 +430,8 @@ struct CollisionEngine::Impl {
   // The same pairs once each (j > i), for the sweep at the start of a step.
   detail::PagedVector<uint32_t> half_start;
   detail::PagedVector<uint32_t> half_nbr;
+  detail::PagedVector<uint32_t> half_owner;  // by entry of half_nbr: the slot whose list holds it
+  Candidates near_;  // find_half_pairs' workspace
   std::vector<double> build_x, build_y;  // positions at the last build, in Particles' order
   bool lists_valid = false;
 
@@ -410,46 +527,44 @@ struct CollisionEngine::Impl {
   double loaded_max_v2 = 0.0, loaded_max_d2 = 0.0;
 
   // Moves every particle to the end of the step, wraps periodic positions and writes the packed
-  // state back to Particles.
+  // state back to Particles, in one pass in Particles' order: the records are read scattered
+  // (independent loads, which overlap) and Particles is written in sequence. The spin, the last
+  // collision time and the count go back for every particle, not just for those that collided:
+  // that loop over the colliders in collision order wrote three arrays at random and was a tenth
+  // of the 40,000-disk benchmark; for the others the values are those load_hot read. The records
+  // themselves are not moved: the next load_hot overwrites them.
   void finish_step(double dt) {
     const uint32_t n = static_cast<uint32_t>(p.size());
-    for (uint32_t k = 0; k < n; ++k) {
-      Hot& h = hot[k];
-      h.x += h.vx * dt;
-      h.y += h.vy * dt;
-    }
-    // A particle moves less than a box length in a step: one shift puts it back in [0, box).
-    if (s.periodic[0]) {
-      const double box = s.box[0];
-      for (uint32_t k = 0; k < n; ++k) {
-        double& x = hot[k].x;
-        x += (x < 0.0 ? box : 0.0) - (x >= box ? box : 0.0);
-        if (x < 0.0 || x >= box) x -= box * std::floor(x / box);  // placed far outside by the caller
-      }
-    }
-    if (s.periodic[1]) {
-      const double box = s.box[1];
-      for (uint32_t k = 0; k < n; ++k) {
-        double& y = hot[k].y;
-        y += (y < 0.0 ? box : 0.0) - (y >= box ? box : 0.0);
-        if (y < 0.0 || y >= box) y -= box * std::floor(y / box);
-      }
-    }
+    const bool wrap_x = s.periodic[0], wrap_y = s.periodic[1];
+    const double box_x = s.box[0], box_y = s.box[1];
+    // A particle moves less than a box length in a step: one shift puts it back in [0, box); one
+    // placed far outside by the caller needs the floor.
+    const auto wrapped = [](double x, double box) {
+      x += (x < 0.0 ? box : 0.0) - (x >= box ? box : 0.0);
+      if (x < 0.0 || x >= box) x -= box * std::floor(x / box);
+      return x;
+    };
     double *x = p.r[0].data(), *y = p.r[1].data(), *vx = p.v[0].data(), *vy = p.v[1].data();
+    double *w = p.w[0].data(), *t_last = p.t_last_collision.data();
+    auto* collisions = p.collisions.data();
+    const uint32_t* slot = slot_of.data();
+    const Hot* h = hot.data();
+    const Cold* c = cold.data();
+    const uint32_t* count = step_collisions.data();
     for (uint32_t i = 0; i < n; ++i) {
-      const Hot& h = hot[slot_of[i]];
-      x[i] = h.x;
-      y[i] = h.y;
-      vx[i] = h.vx;
-      vy[i] = h.vy;
+      const uint32_t m = slot[i];
+      double x_end = h[m].x + h[m].vx * dt, y_end = h[m].y + h[m].vy * dt;
+      if (wrap_x) x_end = wrapped(x_end, box_x);
+      if (wrap_y) y_end = wrapped(y_end, box_y);
+      x[i] = x_end;
+      y[i] = y_end;
+      vx[i] = h[m].vx;
+      vy[i] = h[m].vy;
+      w[i] = c[m].w;
+      t_last[i] = c[m].t_last;
+      collisions[i] += count[m];
     }
     std::fill(p.t_local.begin(), p.t_local.end(), 0.0);
-    for (uint32_t i : touched) {
-      const uint32_t o = order[i];
-      p.w[0][o] = cold[i].w;
-      p.t_last_collision[o] = cold[i].t_last;
-      p.collisions[o] += step_collisions[i];
-    }
   }
 
   // Coordinate q of slot i's position at step time t.
@@ -484,47 +599,85 @@ struct CollisionEngine::Impl {
 
   // The half lists (half_start, half_nbr) from the cell list just built, for rebuild_neighbor_lists;
   // kPeriodic and kUniform as in predict_impl (a wall-bounded box needs no minimum image).
+  //
+  // A cell holds three or four particles on a dense bed, so a loop per adjacent cell and particle
+  // ran three or four times and mispredicted its exit at almost every cell (a third of the list
+  // build on the dense-disk benchmark). Instead the candidates of a cell, its own particles and
+  // those of the adjacent cells after it in the traversal, are copied side by side once
+  // (coordinates, radii, slots), and each particle of the cell tests all of them in one loop,
+  // four at a time where there is AVX2 (close_candidates). The pairs come out in the order of
+  // the loop per cell it replaces: the cells in forward order, within the own cell only those
+  // after the particle.
   template <bool kPeriodic, bool kUniform>
   void find_half_pairs() {
     const Hot* h = hot.data();
     const double* radius = radius_of.data();
-    const V2 half = V2::make(image.half[0], image.half[1]), neg_half = V2::splat(0.0) - half;
-    const V2 box = V2::make(image.box[0], image.box[1]);
     const double skin_now = list_skin;
     const double uniform_range = (radius_of[0] + skin_now) + radius_of[0];  // as reach + radius[j] below
-    const double uniform_range2 = uniform_range * uniform_range;
+    CloseTest test;
+    test.uniform_range2 = uniform_range * uniform_range;
+    for (int k = 0; k < 2; ++k) {
+      test.half[k] = image.half[k];
+      test.box[k] = image.box[k];
+    }
     size_t len = 0;
-    for (size_t q = 0; q < cells.total(); ++q) {
-      const size_t c = cells.by_rank[q];
-      if (cells.cell_start[q] == cells.cell_start[q + 1]) continue;  // empty: nothing to pair
+    const uint32_t n = static_cast<uint32_t>(hot.size());
+    const uint32_t* start = cells.cell_start.data();
+    for (uint32_t q = 0; q < cells.total(); ++q) {
+      const uint32_t first = start[q], last = start[q + 1];
+      if (first == last) continue;  // empty: nothing to pair
       const uint32_t* around = cells.forward.data() + cells.forward_start[q];
       const int count = static_cast<int>(cells.forward_start[q + 1] - cells.forward_start[q]);
-      // Every candidate is written and kept only if it is in range (no branch to mispredict), so
-      // room for all the candidates of this cell comes first.
       size_t candidates = 0;
-      for (int m = 0; m < count; ++m) candidates += cells.end(around[m]) - cells.begin(around[m]);
-      const size_t need = len + candidates * (cells.end(c) - cells.begin(c));
-      if (half_nbr.size() < need) half_nbr.resize(std::max(need, 2 * half_nbr.size()));
-      uint32_t* out = half_nbr.data();
-      for (uint32_t i = cells.begin(c); i < cells.end(c); ++i) {
-        const V2 ri_pos = V2::load(&h[i].x);
-        const double reach = radius[i] + skin_now;
-        for (int m = 0; m < count; ++m) {
-          const uint32_t first = around[m] == c ? i + 1 : cells.begin(around[m]);
-          const uint32_t last = cells.end(around[m]);
-          for (uint32_t j = first; j < last; ++j) {
-            V2 dr = ri_pos - V2::load(&h[j].x);
-            if constexpr (kPeriodic) dr = dr.wrapped(half, neg_half, box);
-            double range2 = uniform_range2;
-            if constexpr (!kUniform) {
-              const double range = reach + radius[j];
-              range2 = range * range;
+      for (int m = 0; m < count; ++m) candidates += start[around[m] + 1] - start[around[m]];
+      // Room for the candidates and for the reads and copies past the last one.
+      if (near_.slot.size() < candidates + kCloseLanes) near_.resize(2 * candidates + kCloseLanes);
+      double *near_x = near_.x.data(), *near_y = near_.y.data(), *near_r = near_.radius.data();
+      uint32_t* near_slot = near_.slot.data();
+      uint32_t total = 0, own = 0;
+      for (int m = 0; m < count; ++m) {
+        const uint32_t from = start[around[m]], to = start[around[m] + 1];
+        if (around[m] == q) own = total;
+        // Four at a time, the last four running on into the next cell's slots (the next cell's
+        // copy overwrites them): a cell holds about four particles, and a loop of one per particle
+        // mispredicted its exit at almost every cell. Exactly at the end of the slots.
+        const uint32_t in_cell = to - from;
+        if (to + kCloseLanes <= n) {
+          for (uint32_t k = 0; k < in_cell; k += kCloseLanes)
+            for (uint32_t l = 0; l < kCloseLanes; ++l) {
+              const uint32_t j = from + k + l;
+              near_x[total + k + l] = h[j].x;
+              near_y[total + k + l] = h[j].y;
+              if constexpr (!kUniform) near_r[total + k + l] = radius[j];
+              near_slot[total + k + l] = j;
             }
-            out[len] = j;
-            len += (dr * dr).sum() < range2;
+        } else {
+          for (uint32_t k = 0; k < in_cell; ++k) {
+            const uint32_t j = from + k;
+            near_x[total + k] = h[j].x;
+            near_y[total + k] = h[j].y;
+            if constexpr (!kUniform) near_r[total + k] = radius[j];
+            near_slot[total + k] = j;
           }
         }
+        total += in_cell;
+      }
+      // Every candidate is written and kept only if it is in range (no branch to mispredict), so
+      // room for all the candidates of this cell comes first, and for one vector's store past them.
+      const size_t need = len + candidates * (last - first) + kListPad;
+      if (half_nbr.size() < need) {
+        half_nbr.resize(std::max(need, 2 * half_nbr.size()));
+        half_owner.resize(half_nbr.size());
+      }
+      uint32_t *out = half_nbr.data(), *owner = half_owner.data();
+      for (uint32_t i = first; i < last; ++i) {
+        const uint32_t skip_to = own + (i - first) + 1;  // the own cell's particles up to i
+        const size_t before = len;
+        len = close_candidates<kPeriodic, kUniform>(near_, total, own, skip_to, h[i].x, h[i].y, radius[i] + skin_now,
+                                                    test, out, len);
         half_start[i + 1] = static_cast<uint32_t>(len);
+        for (size_t a = before; a < len; a += kListPad)  // whole groups: one pass for up to kListPad pairs
+          for (uint32_t l = 0; l < kListPad; ++l) owner[a + l] = i;
       }
     }
   }
@@ -582,21 +735,33 @@ struct CollisionEngine::Impl {
       find_half_pairs<decltype(kPeriodic)::value, decltype(kUniform)::value>();
     });
     // half_nbr keeps its size (at least len): the next build writes into it without clearing.
+    //
+    // The full list of i is its lower neighbours (the k < i that list i), in increasing k, then
+    // its own half list. Every loop below runs over all pairs or all slots at once, or copies
+    // whole groups: a loop per slot over its four or five pairs mispredicted its exit at almost
+    // every slot.
+    const uint32_t pairs = half_start[n];
     nbr_start.assign(n + 1, 0);
-    for (uint32_t i = 0; i < n; ++i) {
-      nbr_start[i + 1] += half_start[i + 1] - half_start[i];
-      for (uint32_t a = half_start[i]; a < half_start[i + 1]; ++a) ++nbr_start[half_nbr[a] + 1];
-    }
+    uint32_t* degree = nbr_start.data() + 1;
+    for (uint32_t i = 0; i < n; ++i) degree[i] = half_start[i + 1] - half_start[i];
+    const uint32_t* half = half_nbr.data();
+    for (uint32_t a = 0; a < pairs; ++a) ++degree[half[a]];
     for (uint32_t i = 0; i < n; ++i) nbr_start[i + 1] += nbr_start[i];
-    nbr.resize(nbr_start[n]);
+    nbr.resize(nbr_start[n] + kListPad);
+    uint32_t* full = nbr.data();
+    // The half lists into place, in increasing i, kListPad at a time: a group that runs on into
+    // the next slot's part is overwritten there later (by the next copy or by the lower
+    // neighbours below); the last runs into the padding.
+    for (uint32_t i = 0; i < n; ++i) {
+      const uint32_t from = half_start[i], count = half_start[i + 1] - from, to = nbr_start[i + 1] - count;
+      for (uint32_t k = 0; k < count; k += kListPad)
+        for (uint32_t l = 0; l < kListPad; ++l) full[to + k + l] = half[from + k + l];
+    }
     detail::PagedVector<uint32_t>& fill = fill_scratch;
     fill.assign(nbr_start.begin(), nbr_start.end() - 1);
-    for (uint32_t i = 0; i < n; ++i)
-      for (uint32_t a = half_start[i]; a < half_start[i + 1]; ++a) {
-        const uint32_t j = half_nbr[a];
-        nbr[fill[i]++] = j;
-        nbr[fill[j]++] = i;
-      }
+    uint32_t* next = fill.data();
+    const uint32_t* owner = half_owner.data();
+    for (uint32_t a = 0; a < pairs; ++a) full[next[half[a]]++] = owner[a];
     uint32_t longest = 0;
     for (uint32_t i = 0; i < n; ++i) longest = std::max(longest, nbr_start[i + 1] - nbr_start[i]);
     stale_.resize(2 * static_cast<size_t>(longest) + 1);
@@ -1172,28 +1337,28 @@ struct CollisionEngine::Impl {
     const double bound = kGapBound * dt;
     const V2 half = V2::make(image.half[0], image.half[1]), neg_half = V2::splat(0.0) - half;
     const V2 box = V2::make(image.box[0], image.box[1]);
-    for (uint32_t i = 0; i < n; ++i) {
-      const V2 ri_pos = V2::load(&h[i].x), vi = V2::load(&h[i].vx);
-      const double ri = radius[i];
-      const double uniform_sigma = ri + ri;
-      for (uint32_t a = half_start[i]; a < half_start[i + 1]; ++a) {
-        const uint32_t j = half_nbr[a];
-        V2 dr = ri_pos - V2::load(&h[j].x);
-        if constexpr (kPeriodic) dr = dr.wrapped(half, neg_half, box);
-        const V2 dv = vi - V2::load(&h[j].vx);
-        const double b = (dr * dv).sum();
-        const double sigma = kUniform ? uniform_sigma : ri + radius[j];
-        const double gap = (dr * dr).sum() - sigma * sigma;
-        if (!(gap <= -bound * b)) continue;  // as in predict_impl
-        const double when = pair_collision_time(b, gap, (dv * dv).sum());
-        if (when <= when_i[i]) {
-          when_i[i] = when;
-          who[i] = static_cast<int32_t>(j);
-        }
-        if (when <= when_i[j]) {
-          when_i[j] = when;
-          who[j] = static_cast<int32_t>(i);
-        }
+    // One loop over all the pairs, not one per particle over its four or five: that loop's exit
+    // was mispredicted at almost every particle. The pairs come in the same order.
+    const uint32_t pairs = half_start[n];
+    const uint32_t *half_j = half_nbr.data(), *half_i = half_owner.data();
+    const double uniform_sigma = radius[0] + radius[0];
+    for (uint32_t a = 0; a < pairs; ++a) {
+      const uint32_t i = half_i[a], j = half_j[a];
+      V2 dr = V2::load(&h[i].x) - V2::load(&h[j].x);
+      if constexpr (kPeriodic) dr = dr.wrapped(half, neg_half, box);
+      const V2 dv = V2::load(&h[i].vx) - V2::load(&h[j].vx);
+      const double b = (dr * dv).sum();
+      const double sigma = kUniform ? uniform_sigma : radius[i] + radius[j];
+      const double gap = (dr * dr).sum() - sigma * sigma;
+      if (!(gap <= -bound * b)) continue;  // as in predict_impl
+      const double when = pair_collision_time(b, gap, (dv * dv).sum());
+      if (when <= when_i[i]) {
+        when_i[i] = when;
+        who[i] = static_cast<int32_t>(j);
+      }
+      if (when <= when_i[j]) {
+        when_i[j] = when;
+        who[j] = static_cast<int32_t>(i);
       }
     }
     sweep_walls(dt);
