@@ -241,6 +241,19 @@ void VoidFraction::compute(const Particles& particles, std::vector<double>& eps)
     // evaluation and the areas add up to the disc's exactly but for round-off. By symmetry through
     // the centre F(X, Y) = quadrant(cx - X, cy - Y): at most one atan2 per inner crossing.
     const int ni = i_hi - i_lo + 1, nj = j_hi - j_lo + 1;
+    if (ni == 2 && nj == 2) {
+      // Across one line each way, the usual case here (a disc at a cell corner): the loops below
+      // written out, with the same corner values and the same sums (those of F = 0 on the outer
+      // lower lines are exact), without their bookkeeping.
+      const double ax = cx - grid_.x_face(i_lo + 1), by = cy - grid_.y_face(j_lo + 1);
+      const double lower_left = quadrant(ax, by, r, disc);
+      const double lower = quadrant(-kInf, by, r, disc), left = quadrant(ax, -kInf, r, disc);
+      add(grid_.c(i_lo, j_lo), lower_left, d);
+      add(grid_.c(i_lo + 1, j_lo), lower - lower_left, d);
+      add(grid_.c(i_lo, j_lo + 1), left - lower_left, d);
+      add(grid_.c(i_lo + 1, j_lo + 1), ((disc - left) - lower) + lower_left, d);
+      continue;
+    }
     // Grows only for a disc wider than any before (d > 2 dx is rare): no allocation per step.
     if (corner_.size() < static_cast<size_t>((ni + 1) * (nj + 1))) corner_.resize(static_cast<size_t>((ni + 1) * (nj + 1)));
     double* corner = corner_.data();
