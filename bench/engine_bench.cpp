@@ -43,6 +43,14 @@ void report(benchmark::State& state, const hsdpm::EngineCounters& before, const 
   state.counters["repeats_per_step"] = static_cast<double>(after.steps_repeated - before.steps_repeated) / steps;
   state.counters["predictions_per_collision"] =
       static_cast<double>(after.events_scheduled - before.events_scheduled) / std::max(collisions, 1.0);
+  // Where the time went (EngineCounters::seconds), as fractions of the measured time.
+  const auto share = [&](double hsdpm::EngineCounters::StageSeconds::*stage) {
+    return (after.seconds.*stage - before.seconds.*stage) / seconds;
+  };
+  state.counters["share_lists"] = share(&hsdpm::EngineCounters::StageSeconds::lists);
+  state.counters["share_sweep"] = share(&hsdpm::EngineCounters::StageSeconds::sweep);
+  state.counters["share_collisions"] = share(&hsdpm::EngineCounters::StageSeconds::collisions);
+  state.counters["share_load_store"] = share(&hsdpm::EngineCounters::StageSeconds::load_store);
   state.counters["tc_fraction"] =
       static_cast<double>(after.tc_elastic - before.tc_elastic) / std::max(collisions, 1.0);
 }

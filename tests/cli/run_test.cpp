@@ -123,6 +123,16 @@ TEST_F(RunTest, GranularRunWritesEnergyAndSummary) {
   EXPECT_EQ(rows.back()[5], s["collisions_particle_wall"].get<double>());
   EXPECT_GE(s["tc_fraction"].get<double>(), 0.0);
   EXPECT_LE(s["tc_fraction"].get<double>(), 1.0);
+  // The engine's stages are parts of its time: each positive (every step reads, sweeps and
+  // writes back; the first step builds the lists), together no more than engine_seconds.
+  ASSERT_TRUE(s.contains("engine_split")) << s.dump();
+  double stages = 0.0;
+  for (const char* stage : {"lists", "sweep", "collisions", "load_store"}) {
+    ASSERT_TRUE(s["engine_split"].contains(stage)) << stage << " missing in " << s["engine_split"].dump();
+    EXPECT_GT(s["engine_split"][stage].get<double>(), 0.0) << stage;
+    stages += s["engine_split"][stage].get<double>();
+  }
+  EXPECT_LE(stages, s["engine_seconds"].get<double>() * (1.0 + 1e-9));
 }
 
 TEST_F(RunTest, EndTimeOverridesTheCase) {

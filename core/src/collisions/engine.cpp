@@ -24,6 +24,7 @@
 #include "hsdpm/collisions/engine.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -1417,6 +1418,11 @@ struct CollisionEngine::Impl {
     return 0.0;
   }
 
+  using Clock = std::chrono::steady_clock;
+  static double seconds_between(Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  }
+
   void advance(double dt, double t0) {
     if (p.size() != order.size())
       throw RunError("collision engine: the number of particles changed from " + std::to_string(order.size()) +
@@ -1427,23 +1433,37 @@ struct CollisionEngine::Impl {
     }
     const EngineCounters at_start = counters;
     double speed_floor = 0.0;
+    Clock::time_point collided;  // the end of the last attempt's collisions
     for (;;) {
       // An abandoned attempt (or a step the guard stopped) leaves its counts behind; Particles
       // never saw them.
       for (uint32_t i : touched) step_collisions[i] = 0;
       touched.clear();
+      const Clock::time_point start = Clock::now();
       load_hot();
+      const Clock::time_point loaded = Clock::now();
       ensure_lists(dt, speed_floor);
+      const Clock::time_point listed = Clock::now();
       sweep(dt);
+      const Clock::time_point swept = Clock::now();
       const double too_fast = collisions_in_order(dt, t0);
+      collided = Clock::now();
+      EngineCounters::StageSeconds& spent = counters.seconds;
+      spent.load_store += seconds_between(start, loaded);
+      spent.lists += seconds_between(loaded, listed);
+      spent.sweep += seconds_between(listed, swept);
+      spent.collisions += seconds_between(swept, collided);
       if (too_fast == 0.0) break;
       const uint64_t rebuilds = counters.neighbor_rebuilds;
+      const EngineCounters::StageSeconds spent_so_far = counters.seconds;  // the abandoned attempt cost time too
       counters = at_start;
       counters.neighbor_rebuilds = rebuilds;
+      counters.seconds = spent_so_far;
       ++counters.steps_repeated;
       speed_floor = too_fast;
     }
     finish_step(dt);
+    counters.seconds.load_store += seconds_between(collided, Clock::now());
     uint64_t most = 0;
     for (uint32_t i : touched) {
       most = std::max<uint64_t>(most, step_collisions[i]);

@@ -79,6 +79,11 @@ nlohmann::json engine_summary(const CollisionEngine& engine, double engine_secon
       {"steps_repeated", c.steps_repeated},
       {"jams_resolved", c.jams_resolved},
       {"energy_dissipated", c.energy_dissipated},
+      {"engine_split",
+       {{"lists", c.seconds.lists},
+        {"sweep", c.seconds.sweep},
+        {"collisions", c.seconds.collisions},
+        {"load_store", c.seconds.load_store}}},
   };
 }
 

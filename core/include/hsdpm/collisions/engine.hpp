@@ -42,6 +42,14 @@ struct EngineCounters {
   uint64_t steps_repeated = 0;           // steps done again because a collision made a particle
                                          // faster than the neighbour lists allowed for
 
+  // Wall-clock seconds [s] in the stages of advance() (docs/engine.md), steps done again included:
+  // neighbour-list builds; the sweep at the start of each step (pairs, walls, the calendar's
+  // build); the collisions in time order; reading Particles at the start of a step and writing
+  // it back at the end. What limits a case is read off these.
+  struct StageSeconds {
+    double lists = 0.0, sweep = 0.0, collisions = 0.0, load_store = 0.0;
+  } seconds;
+
   uint64_t max_collisions_per_particle_step = 0;  // the largest seen in any one step
   double energy_dissipated = 0.0;        // kinetic energy lost in collisions [J]
   std::array<double, kDim> wall_impulse{};  // momentum the walls gave the particles [kg m s^-1]
