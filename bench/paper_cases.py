@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """End-to-end benchmark of the paper's cases (issue 5): wall time of `hsdpm run`, its split
-between collisions, gas, drag and void fraction, collisions per step and peak memory.
+between collisions, gas, drag and void fraction, collisions per step and peak memory, and the split
+of the collision engine's own time (list builds, sweep, collisions in order, load and write-back).
 
   bench/paper_cases.py [--hsdpm build/release/bin/hsdpm] [--out runs/bench] [--from-settled DIR]
                        [CASE[:END_TIME]]...
@@ -73,6 +74,16 @@ def main():
               f"{share.get('collisions', 0):.0f}% | {share.get('gas', 0):.0f}% | "
               f"{share.get('drag', 0):.0f}% | {share.get('void_fraction', 0):.0f}% | "
               f"{share.get('other', 0):.0f}% | {per_step:.0f} | {mem} |")
+    # Within the collision engine (summary.json engine_split), as shares of its time.
+    print()
+    print("| case | engine [s] | list builds | sweep | collisions in order | load and write-back |")
+    print("|---|---|---|---|---|---|")
+    for case, s, wall, peak, split, run_wall, settle_wall in rows:
+        engine = s.get("engine_seconds", 0.0)
+        stages = s.get("engine_split", {})
+        share = {k: 100 * v / engine for k, v in stages.items()} if engine > 0 else {}
+        print(f"| {case} | {engine:.2f} | {share.get('lists', 0):.0f}% | {share.get('sweep', 0):.0f}% | "
+              f"{share.get('collisions', 0):.0f}% | {share.get('load_store', 0):.0f}% |")
 
 
 if __name__ == "__main__":
