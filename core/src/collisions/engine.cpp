@@ -666,7 +666,7 @@ struct CollisionEngine::Impl {
       // Every candidate is written and kept only if it is in range (no branch to mispredict), so
       // room for all the candidates of this cell comes first, and for one vector's store past them.
       const size_t need = len + candidates * (last - first) + kListPad;
-      if (half_nbr.size() < need) {
+      if (half_nbr.size() < need || half_owner.size() < need) {
         half_nbr.resize(std::max(need, 2 * half_nbr.size()));
         half_owner.resize(half_nbr.size());
       }
