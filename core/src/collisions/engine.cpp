@@ -528,44 +528,51 @@ struct CollisionEngine::Impl {
   double loaded_max_v2 = 0.0, loaded_max_d2 = 0.0;
 
   // Moves every particle to the end of the step, wraps periodic positions and writes the packed
-  // state back to Particles, in one pass in Particles' order: the records are read scattered
-  // (independent loads, which overlap) and Particles is written in sequence. The spin, the last
-  // collision time and the count go back for every particle, not just for those that collided:
-  // that loop over the colliders in collision order wrote three arrays at random and was a tenth
-  // of the 40,000-disk benchmark; for the others the values are those load_hot read. The records
-  // themselves are not moved: the next load_hot overwrites them.
+  // state back to Particles: one pass over the records in slot order, then positions and
+  // velocities gathered in Particles' order, then spins, clocks and counts of the particles that
+  // collided. In a coupled run the records have left the cache by the end of the step, and the
+  // first pass brings them back in order; one fused pass in Particles' order that wrote every
+  // particle's spin, clock and count as well was faster on the engine benchmarks (their records
+  // stay cached) but took 1.6 to 1.8x as long on the paper's beds (timers, 2026-12-21).
   void finish_step(double dt) {
     const uint32_t n = static_cast<uint32_t>(p.size());
-    const bool wrap_x = s.periodic[0], wrap_y = s.periodic[1];
-    const double box_x = s.box[0], box_y = s.box[1];
-    // A particle moves less than a box length in a step: one shift puts it back in [0, box); one
-    // placed far outside by the caller needs the floor.
-    const auto wrapped = [](double x, double box) {
-      x += (x < 0.0 ? box : 0.0) - (x >= box ? box : 0.0);
-      if (x < 0.0 || x >= box) x -= box * std::floor(x / box);
-      return x;
-    };
+    for (uint32_t k = 0; k < n; ++k) {
+      Hot& h = hot[k];
+      h.x += h.vx * dt;
+      h.y += h.vy * dt;
+    }
+    // A particle moves less than a box length in a step: one shift puts it back in [0, box).
+    if (s.periodic[0]) {
+      const double box = s.box[0];
+      for (uint32_t k = 0; k < n; ++k) {
+        double& x = hot[k].x;
+        x += (x < 0.0 ? box : 0.0) - (x >= box ? box : 0.0);
+        if (x < 0.0 || x >= box) x -= box * std::floor(x / box);  // placed far outside by the caller
+      }
+    }
+    if (s.periodic[1]) {
+      const double box = s.box[1];
+      for (uint32_t k = 0; k < n; ++k) {
+        double& y = hot[k].y;
+        y += (y < 0.0 ? box : 0.0) - (y >= box ? box : 0.0);
+        if (y < 0.0 || y >= box) y -= box * std::floor(y / box);
+      }
+    }
     double *x = p.r[0].data(), *y = p.r[1].data(), *vx = p.v[0].data(), *vy = p.v[1].data();
-    double *w = p.w[0].data(), *t_last = p.t_last_collision.data();
-    auto* collisions = p.collisions.data();
-    const uint32_t* slot = slot_of.data();
-    const Hot* h = hot.data();
-    const Cold* c = cold.data();
-    const uint32_t* count = step_collisions.data();
     for (uint32_t i = 0; i < n; ++i) {
-      const uint32_t m = slot[i];
-      double x_end = h[m].x + h[m].vx * dt, y_end = h[m].y + h[m].vy * dt;
-      if (wrap_x) x_end = wrapped(x_end, box_x);
-      if (wrap_y) y_end = wrapped(y_end, box_y);
-      x[i] = x_end;
-      y[i] = y_end;
-      vx[i] = h[m].vx;
-      vy[i] = h[m].vy;
-      w[i] = c[m].w;
-      t_last[i] = c[m].t_last;
-      collisions[i] += count[m];
+      const Hot& h = hot[slot_of[i]];
+      x[i] = h.x;
+      y[i] = h.y;
+      vx[i] = h.vx;
+      vy[i] = h.vy;
     }
     std::fill(p.t_local.begin(), p.t_local.end(), 0.0);
+    for (uint32_t i : touched) {
+      const uint32_t o = order[i];
+      p.w[0][o] = cold[i].w;
+      p.t_last_collision[o] = cold[i].t_last;
+      p.collisions[o] += step_collisions[i];
+    }
   }
 
   // Coordinate q of slot i's position at step time t.
