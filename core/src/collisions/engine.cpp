@@ -527,14 +527,86 @@ struct CollisionEngine::Impl {
   // last list build [m^2] (meaningless while !lists_valid).
   double loaded_max_v2 = 0.0, loaded_max_d2 = 0.0;
 
-  // Moves every particle to the end of the step, wraps periodic positions and writes the packed
-  // state back to Particles: one pass over the records in slot order, then positions and
-  // velocities gathered in Particles' order, then spins, clocks and counts of the particles that
-  // collided. In a coupled run the records have left the cache by the end of the step, and the
-  // first pass brings them back in order; one fused pass in Particles' order that wrote every
-  // particle's spin, clock and count as well was faster on the engine benchmarks (their records
-  // stay cached) but took 1.6 to 1.8x as long on the paper's beds (timers, 2026-12-21).
-  void finish_step(double dt) {
+  using Clock = std::chrono::steady_clock;
+  static double seconds_between(Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  }
+
+  // The end of a step: every particle moved to the end of the step, periodic positions wrapped,
+  // the packed state written back to Particles. Two ways with the same results, and which is
+  // faster depends on whether the records are still cached at the end of the step: with the
+  // engine alone they are, and one pass in Particles' order (finish_in_one_pass) was faster (the
+  // 39,990-disk benchmark 9%); in a coupled run the coupling has pushed them out, and three
+  // passes (finish_in_three_passes), whose first brings the records back in order, took half as
+  // long on the paper's beds (timers, 2026-12-21). So the engine times both over a few steps,
+  // uses the faster, and times them again every kFinishRetune steps.
+  static constexpr uint32_t kFinishTrials = 4;      // steps of each way per trial
+  static constexpr uint64_t kFinishRetune = 1000;   // steps between trials
+  uint32_t finish_trial = 0;                        // steps of the current trial so far
+  uint64_t finish_steps = 0;
+  double finish_seconds[2] = {0.0, 0.0};            // of the current trial: one pass, three passes
+  bool finish_one_pass = false;                     // the faster in the last trial
+
+  // Returns the time it took [s] from `start`, the end of the collisions.
+  double finish_step(double dt, Clock::time_point start) {
+    const bool trial = finish_trial < 2 * kFinishTrials;
+    const bool one_pass = trial ? (finish_trial & 1u) == 0 : finish_one_pass;
+    if (one_pass) finish_in_one_pass(dt);
+    else finish_in_three_passes(dt);
+    const double seconds = seconds_between(start, Clock::now());
+    if (trial) {
+      finish_seconds[one_pass ? 0 : 1] += seconds;
+      if (++finish_trial == 2 * kFinishTrials) finish_one_pass = finish_seconds[0] < finish_seconds[1];
+    }
+    if (++finish_steps % kFinishRetune == 0) {
+      finish_trial = 0;
+      finish_seconds[0] = finish_seconds[1] = 0.0;
+    }
+    return seconds;
+  }
+
+  // One pass in Particles' order: the records read scattered (independent loads, which overlap
+  // while they are cached) and Particles written in sequence, spins, clocks and counts of every
+  // particle included (those of a particle that did not collide are the values load_hot read).
+  // The records themselves are not moved: the next load_hot overwrites them.
+  void finish_in_one_pass(double dt) {
+    const uint32_t n = static_cast<uint32_t>(p.size());
+    const bool wrap_x = s.periodic[0], wrap_y = s.periodic[1];
+    const double box_x = s.box[0], box_y = s.box[1];
+    // A particle moves less than a box length in a step: one shift puts it back in [0, box); one
+    // placed far outside by the caller needs the floor.
+    const auto wrapped = [](double x, double box) {
+      x += (x < 0.0 ? box : 0.0) - (x >= box ? box : 0.0);
+      if (x < 0.0 || x >= box) x -= box * std::floor(x / box);
+      return x;
+    };
+    double *x = p.r[0].data(), *y = p.r[1].data(), *vx = p.v[0].data(), *vy = p.v[1].data();
+    double *w = p.w[0].data(), *t_last = p.t_last_collision.data();
+    auto* collisions = p.collisions.data();
+    const uint32_t* slot = slot_of.data();
+    const Hot* h = hot.data();
+    const Cold* c = cold.data();
+    const uint32_t* count = step_collisions.data();
+    for (uint32_t i = 0; i < n; ++i) {
+      const uint32_t m = slot[i];
+      double x_end = h[m].x + h[m].vx * dt, y_end = h[m].y + h[m].vy * dt;
+      if (wrap_x) x_end = wrapped(x_end, box_x);
+      if (wrap_y) y_end = wrapped(y_end, box_y);
+      x[i] = x_end;
+      y[i] = y_end;
+      vx[i] = h[m].vx;
+      vy[i] = h[m].vy;
+      w[i] = c[m].w;
+      t_last[i] = c[m].t_last;
+      collisions[i] += count[m];
+    }
+    std::fill(p.t_local.begin(), p.t_local.end(), 0.0);
+  }
+
+  // One pass over the records in slot order (moved in place), then positions and velocities
+  // gathered in Particles' order, then the spins, clocks and counts of the particles that
+  // collided.
+  void finish_in_three_passes(double dt) {
     const uint32_t n = static_cast<uint32_t>(p.size());
     for (uint32_t k = 0; k < n; ++k) {
       Hot& h = hot[k];
@@ -1425,11 +1497,6 @@ struct CollisionEngine::Impl {
     return 0.0;
   }
 
-  using Clock = std::chrono::steady_clock;
-  static double seconds_between(Clock::time_point a, Clock::time_point b) {
-    return std::chrono::duration<double>(b - a).count();
-  }
-
   void advance(double dt, double t0) {
     if (p.size() != order.size())
       throw RunError("collision engine: the number of particles changed from " + std::to_string(order.size()) +
@@ -1469,8 +1536,7 @@ struct CollisionEngine::Impl {
       ++counters.steps_repeated;
       speed_floor = too_fast;
     }
-    finish_step(dt);
-    counters.seconds.load_store += seconds_between(collided, Clock::now());
+    counters.seconds.load_store += finish_step(dt, collided);
     uint64_t most = 0;
     for (uint32_t i : touched) {
       most = std::max<uint64_t>(most, step_collisions[i]);
