@@ -202,7 +202,6 @@ inline size_t close_candidates(const Candidates& near, uint32_t total, uint32_t 
     _mm_storeu_si128(reinterpret_cast<__m128i*>(out + len), packed);
     len += static_cast<size_t>(__builtin_popcount(kept));
   }
-  (void)reach;
 #else
   const V2 pos = V2::make(xi, yi);
   const V2 half = V2::make(test.half[0], test.half[1]), neg_half = V2::splat(0.0) - half;
@@ -547,6 +546,14 @@ struct CollisionEngine::Impl {
   double finish_seconds[2] = {0.0, 0.0};            // of the current trial: one pass, three passes
   bool finish_one_pass = false;                     // the faster in the last trial
 
+  // A periodic coordinate back in [0, box): a particle moves less than a box length in a step, so
+  // one shift is enough, but one placed far outside by the caller needs the floor.
+  static double into_box(double x, double box) {
+    x += (x < 0.0 ? box : 0.0) - (x >= box ? box : 0.0);
+    if (x < 0.0 || x >= box) x -= box * std::floor(x / box);
+    return x;
+  }
+
   // Returns the time it took [s] from `start`, the end of the collisions.
   double finish_step(double dt, Clock::time_point start) {
     const bool trial = finish_trial < 2 * kFinishTrials;
@@ -573,13 +580,6 @@ struct CollisionEngine::Impl {
     const uint32_t n = static_cast<uint32_t>(p.size());
     const bool wrap_x = s.periodic[0], wrap_y = s.periodic[1];
     const double box_x = s.box[0], box_y = s.box[1];
-    // A particle moves less than a box length in a step: one shift puts it back in [0, box); one
-    // placed far outside by the caller needs the floor.
-    const auto wrapped = [](double x, double box) {
-      x += (x < 0.0 ? box : 0.0) - (x >= box ? box : 0.0);
-      if (x < 0.0 || x >= box) x -= box * std::floor(x / box);
-      return x;
-    };
     double *x = p.r[0].data(), *y = p.r[1].data(), *vx = p.v[0].data(), *vy = p.v[1].data();
     double *w = p.w[0].data(), *t_last = p.t_last_collision.data();
     auto* collisions = p.collisions.data();
@@ -590,8 +590,8 @@ struct CollisionEngine::Impl {
     for (uint32_t i = 0; i < n; ++i) {
       const uint32_t m = slot[i];
       double x_end = h[m].x + h[m].vx * dt, y_end = h[m].y + h[m].vy * dt;
-      if (wrap_x) x_end = wrapped(x_end, box_x);
-      if (wrap_y) y_end = wrapped(y_end, box_y);
+      if (wrap_x) x_end = into_box(x_end, box_x);
+      if (wrap_y) y_end = into_box(y_end, box_y);
       x[i] = x_end;
       y[i] = y_end;
       vx[i] = h[m].vx;
@@ -613,23 +613,10 @@ struct CollisionEngine::Impl {
       h.x += h.vx * dt;
       h.y += h.vy * dt;
     }
-    // A particle moves less than a box length in a step: one shift puts it back in [0, box).
-    if (s.periodic[0]) {
-      const double box = s.box[0];
-      for (uint32_t k = 0; k < n; ++k) {
-        double& x = hot[k].x;
-        x += (x < 0.0 ? box : 0.0) - (x >= box ? box : 0.0);
-        if (x < 0.0 || x >= box) x -= box * std::floor(x / box);  // placed far outside by the caller
-      }
-    }
-    if (s.periodic[1]) {
-      const double box = s.box[1];
-      for (uint32_t k = 0; k < n; ++k) {
-        double& y = hot[k].y;
-        y += (y < 0.0 ? box : 0.0) - (y >= box ? box : 0.0);
-        if (y < 0.0 || y >= box) y -= box * std::floor(y / box);
-      }
-    }
+    if (s.periodic[0])
+      for (uint32_t k = 0; k < n; ++k) hot[k].x = into_box(hot[k].x, s.box[0]);
+    if (s.periodic[1])
+      for (uint32_t k = 0; k < n; ++k) hot[k].y = into_box(hot[k].y, s.box[1]);
     double *x = p.r[0].data(), *y = p.r[1].data(), *vx = p.v[0].data(), *vy = p.v[1].data();
     for (uint32_t i = 0; i < n; ++i) {
       const Hot& h = hot[slot_of[i]];
@@ -722,23 +709,18 @@ struct CollisionEngine::Impl {
         // copy overwrites them): a cell holds about four particles, and a loop of one per particle
         // mispredicted its exit at almost every cell. Exactly at the end of the slots.
         const uint32_t in_cell = to - from;
+        const auto copy = [&](uint32_t k) {
+          const uint32_t j = from + k;
+          near_x[total + k] = h[j].x;
+          near_y[total + k] = h[j].y;
+          if constexpr (!kUniform) near_r[total + k] = radius[j];
+          near_slot[total + k] = j;
+        };
         if (to + kCloseLanes <= n) {
           for (uint32_t k = 0; k < in_cell; k += kCloseLanes)
-            for (uint32_t l = 0; l < kCloseLanes; ++l) {
-              const uint32_t j = from + k + l;
-              near_x[total + k + l] = h[j].x;
-              near_y[total + k + l] = h[j].y;
-              if constexpr (!kUniform) near_r[total + k + l] = radius[j];
-              near_slot[total + k + l] = j;
-            }
+            for (uint32_t l = 0; l < kCloseLanes; ++l) copy(k + l);
         } else {
-          for (uint32_t k = 0; k < in_cell; ++k) {
-            const uint32_t j = from + k;
-            near_x[total + k] = h[j].x;
-            near_y[total + k] = h[j].y;
-            if constexpr (!kUniform) near_r[total + k] = radius[j];
-            near_slot[total + k] = j;
-          }
+          for (uint32_t k = 0; k < in_cell; ++k) copy(k);
         }
         total += in_cell;
       }
