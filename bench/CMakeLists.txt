@@ -22,3 +22,8 @@ add_executable(bench_coupling coupling_bench.cpp)
 target_link_libraries(bench_coupling PRIVATE hsdpm_core benchmark::benchmark benchmark::benchmark_main)
 target_compile_definitions(bench_coupling PRIVATE HSDPM_BENCH_PLUGIN_DIR="${HSDPM_PLUGIN_BUILD_DIR}")
 add_dependencies(bench_coupling ${hsdpm_all_plugins})
+
+# What a memory access costs by working-set size (the engine's scaling from 1e3 to 1e6 particles).
+add_executable(bench_memory memory_bench.cpp)
+target_link_libraries(bench_memory PRIVATE hsdpm_core benchmark::benchmark benchmark::benchmark_main)
+target_include_directories(bench_memory PRIVATE "${PROJECT_SOURCE_DIR}/core/src")

@@ -2,11 +2,16 @@
 // collision, single core, for dense disks (area fraction 0.6, periodic, no gravity; elastic and
 // e = 0.9), for N = 1e3 .. 1e6 (scaling), and for the 2400-particle bed poured under gravity
 // (dt = 1e-4 s). Figures, not pass/fail: record them in docs/performance.md.
-//   build/release/bench/bench_engine [--benchmark_filter=...]
+//   build/release/bin/bench_engine [--benchmark_filter=...]
+// HSDPM_BENCH_COLLISIONS_PER_PARTICLE (a positive number) times that many collisions per particle
+// in the dense-disk cases instead of 20 (which also asks for at least 2e5 in all), for runs under valgrind
+// (bench/instructions_per_collision.py); unset, nothing changes.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <memory>
 
@@ -25,6 +30,20 @@ std::unique_ptr<hsdpm::plugin::CollisionModel> model(const char* name, const nlo
   return std::make_unique<hsdpm::plugin::CollisionModel>(*registry().find(HSDPM_KIND_COLLISION, name), params);
 }
 
+// How many collisions per particle the dense-disk cases time: HSDPM_BENCH_COLLISIONS_PER_PARTICLE
+// if set, else 0 (the default rule).
+double collisions_per_particle_from_env() {
+  const char* value = std::getenv("HSDPM_BENCH_COLLISIONS_PER_PARTICLE");
+  if (value == nullptr) return 0.0;
+  char* end = nullptr;
+  const double per_particle = std::strtod(value, &end);
+  if (end == value || *end != '\0' || !(per_particle > 0.0)) {
+    std::fprintf(stderr, "bench_engine: HSDPM_BENCH_COLLISIONS_PER_PARTICLE = '%s': expected a positive number\n", value);
+    std::exit(2);
+  }
+  return per_particle;
+}
+
 // Process CPU time [s]: on a shared machine wall time also counts the other processes.
 double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
@@ -33,6 +52,7 @@ void report(benchmark::State& state, const hsdpm::EngineCounters& before, const 
   const double collisions = static_cast<double>(after.collisions_particle_particle + after.collisions_particle_wall -
                                                 before.collisions_particle_particle - before.collisions_particle_wall);
   const double steps = static_cast<double>(after.steps - before.steps);
+  state.counters["collisions"] = collisions;
   state.counters["collisions_per_s"] = collisions / seconds;
   state.counters["ns_per_collision"] = 1e9 * seconds / collisions;
   state.counters["collisions_per_particle_step"] = collisions / (steps * n);
@@ -89,7 +109,8 @@ void BM_DenseDisks(benchmark::State& state) {
   hsdpm::CollisionEngine engine(p, settings, *pp, *pw);
   const double dt = 5e-5;  // 0.05 d per step at 1 m/s
   for (int i = 0; i < 20; ++i) engine.advance(dt);
-  const double target = std::max(2e5, 20.0 * n);
+  const double per_particle = collisions_per_particle_from_env();
+  const double target = per_particle > 0.0 ? per_particle * n : std::max(2e5, 20.0 * n);
   for (auto _ : state) {
     const auto before = engine.counters();
     const double cpu_start = cpu_seconds();
