@@ -38,6 +38,7 @@ add_library(hsdpm_core STATIC
   src/gas/boundary.cpp
   src/gas/probes.cpp
   src/io/probes_csv.cpp
+  src/io/vtk.cpp
   src/simulation/gas_run.cpp
   src/simulation/run_common.cpp
   src/coupling/void_fraction.cpp

@@ -201,7 +201,7 @@ TEST_F(CoupledRunTest, GasFailureSaysWhatWasSaved) {
   ASSERT_EQ(run(c), 1) << err();
   EXPECT_NE(err().find("run failed"), std::string::npos) << err();
   EXPECT_NE(err().find("in step 50"), std::string::npos) << err();
-  EXPECT_NE(err().find("saved probes.csv (t = 0 to 0.004 s), energy.csv (t = 0 to 0 s), summary.json"),
+  EXPECT_NE(err().find("saved probes.csv (t = 0 to 0.004 s), energy.csv (t = 0 to 0 s) and summary.json"),
             std::string::npos)
       << err();
   EXPECT_EQ(summary()["status"], "failed");
@@ -212,4 +212,24 @@ TEST_F(CoupledRunTest, PeriodicDomainIsRefused) {
   c["domain"]["periodic"] = {true, false};
   ASSERT_EQ(run(c), 2) << err();
   EXPECT_NE(err().find("domain.periodic"), std::string::npos) << err();
+}
+
+// A coupled run writes both series at the same times, from t = 0 of the run proper (the settling
+// stage writes none): the particles and the gas on its grid.
+TEST_F(CoupledRunTest, SnapshotsOfParticlesAndGas) {
+  json c = tiny_bed(0.01);
+  c["output"]["formats"] = {"csv", "vtk"};
+  c["output"]["snapshot_interval"] = 0.005;
+  ASSERT_EQ(run(c), 0) << err();
+  for (const char* series : {"particles", "gas"}) {
+    const std::string pvd = slurp(out_dir() / (std::string(series) + ".pvd"));
+    for (int k = 0; k < 3; ++k) {
+      const std::string file = std::string(series) + "_00000" + std::to_string(k) + (series[0] == 'p' ? ".vtp" : ".vtr");
+      EXPECT_NE(pvd.find("file=\"" + file + "\""), std::string::npos) << pvd;
+      EXPECT_TRUE(fs::exists(out_dir() / file)) << file;
+    }
+    EXPECT_EQ(pvd.find("_000003."), std::string::npos) << "t = 0, 0.005, 0.01 only: " << pvd;
+  }
+  EXPECT_NE(slurp(out_dir() / "particles_000002.vtp").find("NumberOfPoints=\"60\""), std::string::npos);
+  EXPECT_NE(slurp(out_dir() / "gas_000002.vtr").find("WholeExtent=\"0 4 0 8 0 0\""), std::string::npos);
 }

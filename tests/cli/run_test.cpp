@@ -181,6 +181,21 @@ TEST_F(RunTest, AFailureWhileRunningIsSavedAsFailed) {
   energy_rows(out_dir / "energy.csv");  // complete rows up to the failure
 }
 
+// The message of a failed run lists the snapshots it saved with the other files.
+TEST_F(RunTest, AFailureSaysWhichSnapshotsWereSaved) {
+  json c = small_case(1.0);
+  c["output"]["formats"] = {"csv", "vtk"};
+  ASSERT_EQ(hsdpm("run '" + write_case(c).string() + "' --out '" + (dir_ / "out").string() +
+                  "' --set collisions.max_collisions_per_particle_step=1"),
+            1)
+      << err();
+  // The guard trips in step 566 (t = 0.0566 s), after the snapshots at 0 and 0.05 s.
+  EXPECT_NE(err().find("saved energy.csv (t = 0 to 0.05 s), particles.pvd (2 snapshots, t = 0 to 0.05 s) and summary.json"),
+            std::string::npos)
+      << err();
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "particles_000001.vtp"));
+}
+
 // SIGINT and SIGTERM: the run stops at the end of the step in progress, saves what it has and exits 1.
 TEST_F(RunTest, SignalStopsTheRunCleanly) {
   for (const int sig : {SIGINT, SIGTERM}) {
@@ -205,4 +220,64 @@ TEST_F(RunTest, SignalStopsTheRunCleanly) {
     ASSERT_FALSE(rows.empty());
     EXPECT_DOUBLE_EQ(rows.back()[0], s["simulated_time"].get<double>()) << "a final row at the time it stopped";
   }
+}
+
+namespace {
+
+// The file names that particles.pvd lists, in order, and their times.
+std::vector<std::pair<double, std::string>> collection_of(const fs::path& pvd) {
+  std::vector<std::pair<double, std::string>> listed;
+  const std::string text = slurp(pvd);
+  const std::string key = "<DataSet timestep=\"";
+  for (size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) {
+    const size_t time_end = text.find('"', at + key.size());
+    const size_t file_at = text.find("file=\"", time_end) + 6;
+    listed.emplace_back(std::stod(text.substr(at + key.size(), time_end - at - key.size())),
+                        text.substr(file_at, text.find('"', file_at) - file_at));
+  }
+  return listed;
+}
+
+}  // namespace
+
+// With "vtk" in output.formats: a snapshot at t = 0, at every multiple of output.snapshot_interval
+// and at the end (not a multiple here), listed in particles.pvd; no gas series without a gas. A
+// second, shorter run into the same folder leaves none of the first run's snapshots behind.
+TEST_F(RunTest, SnapshotsAtEveryIntervalAndAtTheEnd) {
+  const fs::path out_dir = dir_ / "out";
+  json c = small_case(0.025);
+  c["output"]["formats"] = {"csv", "vtk"};
+  c["output"]["snapshot_interval"] = 0.01;
+  ASSERT_EQ(hsdpm("run '" + write_case(c).string() + "' --out '" + out_dir.string() + "'"), 0) << err();
+  const auto listed = collection_of(out_dir / "particles.pvd");
+  ASSERT_EQ(listed.size(), 4u) << slurp(out_dir / "particles.pvd");
+  const double times[] = {0.0, 0.01, 0.02, 0.025};
+  for (size_t k = 0; k < listed.size(); ++k) {
+    EXPECT_NEAR(listed[k].first, times[k], 1e-12);
+    EXPECT_EQ(listed[k].second, "particles_00000" + std::to_string(k) + ".vtp");
+    const std::string snapshot = slurp(out_dir / listed[k].second);
+    EXPECT_NE(snapshot.find("<Piece NumberOfPoints=\"200\""), std::string::npos) << listed[k].second;
+  }
+  EXPECT_FALSE(fs::exists(out_dir / "gas.pvd")) << "a granular run has no gas to write";
+  EXPECT_TRUE(fs::exists(out_dir / "energy.csv"));
+
+  c["time"]["end"] = 0.005;
+  ASSERT_EQ(hsdpm("run '" + write_case(c).string() + "' --out '" + out_dir.string() + "' --overwrite"), 0) << err();
+  EXPECT_EQ(collection_of(out_dir / "particles.pvd").size(), 2u) << "t = 0 and the end, 0.005 s";
+  EXPECT_TRUE(fs::exists(out_dir / "particles_000001.vtp"));
+  EXPECT_FALSE(fs::exists(out_dir / "particles_000002.vtp")) << "the first run's snapshots are gone";
+  EXPECT_FALSE(fs::exists(out_dir / "particles_000003.vtp"));
+}
+
+// Without "vtk" in output.formats, or with snapshot_interval null, no snapshot is written.
+TEST_F(RunTest, NoSnapshotsUnlessAsked) {
+  json c = small_case(0.01);
+  c["output"]["formats"] = {"csv"};
+  ASSERT_EQ(hsdpm("run '" + write_case(c).string() + "' --out '" + (dir_ / "a").string() + "'"), 0) << err();
+  EXPECT_FALSE(fs::exists(dir_ / "a" / "particles.pvd"));
+  c["output"]["formats"] = {"csv", "vtk"};
+  c["output"]["snapshot_interval"] = nullptr;
+  ASSERT_EQ(hsdpm("run '" + write_case(c).string() + "' --out '" + (dir_ / "b").string() + "'"), 0) << err();
+  EXPECT_FALSE(fs::exists(dir_ / "b" / "particles.pvd"));
+  EXPECT_FALSE(fs::exists(dir_ / "b" / "particles_000000.vtp"));
 }

@@ -152,12 +152,44 @@ void CoupledSystem::step(double dt, StepOutputs* outputs) {
 
 namespace {
 
-// probes.csv and energy.csv of the run proper (step 7).
+// probes.csv, energy.csv and the snapshots of the run proper (step 7).
 class RunWriters final : public StepOutputs {
  public:
   RunWriters(const CoupledSystem& system, const json& resolved, const fs::path& out_dir, double dt)
       : system_(system), probes_(gas::probes_from_case(resolved)) {
-    if (!detail::writes_csv(resolved)) return;
+    if (detail::SnapshotOutput::wanted(resolved)) {
+      detail::SnapshotOutput::Source source;
+      source.particles = &system.particles();
+      source.grid = &system.grid();
+      source.fields = &system.fields();
+      source.outlet_pressure = system.gas_properties().outlet_pressure;
+      snapshots_.emplace(out_dir, resolved["output"]["snapshot_interval"].get<double>(), dt, source);
+    }
+    if (detail::writes_csv(resolved)) open_csv(resolved, out_dir, dt);
+    at_step_end(0.0);
+  }
+  void at_step_end(double t) override {
+    if (probe_csv_ && probe_csv_->due(t)) probe_csv_->at_step_end(t, probe_values());
+    if (energy_) energy_->at_step_end(t, system_.particles(), system_.engine().counters());
+    if (snapshots_) snapshots_->at_step_end(t);
+  }
+  void at_end(double t) {
+    if (probe_csv_) probe_csv_->at_end(t, probe_values());
+    if (energy_) energy_->at_end(t, system_.particles(), system_.engine().counters());
+    if (snapshots_) snapshots_->at_end(t);
+  }
+  // "probes.csv (t = 0 to 0.5 s), energy.csv (t = 0 to 0.5 s), particles.pvd and gas.pvd (11
+  // snapshots, t = 0 to 0.5 s) and summary.json".
+  std::string saved_text() const {
+    std::vector<std::string> files;
+    if (probe_csv_) files.push_back(detail::saved_series("probes.csv", probe_csv_->last_time()));
+    if (energy_) files.push_back(detail::saved_series("energy.csv", energy_->last_time()));
+    if (snapshots_) files.push_back(snapshots_->saved_text());
+    return detail::saved_text(files);
+  }
+
+ private:
+  void open_csv(const json& resolved, const fs::path& out_dir, double dt) {
     if (!probes_.empty()) {
       std::vector<std::string> names;
       for (const auto& p : probes_) names.push_back(p.name);
@@ -165,25 +197,7 @@ class RunWriters final : public StepOutputs {
       values_.reserve(probes_.size());
     }
     energy_.emplace(out_dir / "energy.csv", resolved["output"]["energy_interval"].get<double>(), dt);
-    at_step_end(0.0);
   }
-  void at_step_end(double t) override {
-    if (probe_csv_ && probe_csv_->due(t)) probe_csv_->at_step_end(t, probe_values());
-    if (energy_) energy_->at_step_end(t, system_.particles(), system_.engine().counters());
-  }
-  void at_end(double t) {
-    if (probe_csv_) probe_csv_->at_end(t, probe_values());
-    if (energy_) energy_->at_end(t, system_.particles(), system_.engine().counters());
-  }
-  // "probes.csv (t = 0 to 0.5 s), energy.csv (t = 0 to 0.5 s) and summary.json".
-  std::string saved_text() const {
-    std::string text;
-    if (probe_csv_) text += "probes.csv (t = 0 to " + number_text(probe_csv_->last_time()) + " s), ";
-    if (energy_) text += "energy.csv (t = 0 to " + number_text(energy_->last_time()) + " s), ";
-    return text + "summary.json";
-  }
-
- private:
   const std::vector<double>& probe_values() {
     values_.clear();
     for (const auto& p : probes_)
@@ -195,6 +209,7 @@ class RunWriters final : public StepOutputs {
   std::vector<double> values_;
   std::optional<io::ProbesCsv> probe_csv_;
   std::optional<detail::EnergyOutput> energy_;
+  std::optional<detail::SnapshotOutput> snapshots_;
 };
 
 uint64_t collisions_of(const CoupledSystem& system) {
@@ -293,6 +308,7 @@ RunOutcome run_coupled(const config::LoadedCase& loaded, plugin::Registry& regis
   fs::create_directories(options.out_dir);
   for (const char* stale : {"summary.json", "probes.csv", "energy.csv", "settled.csv", "particles_final.csv"})
     fs::remove(options.out_dir / stale);
+  detail::SnapshotOutput::remove_stale(options.out_dir);
 
   CoupledSystem system(loaded, registry);
   const double dt = resolved["time"]["step"].get<double>();

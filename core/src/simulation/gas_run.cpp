@@ -132,9 +132,11 @@ json summary_json(const std::string& status, const json& resolved, const gas::Ga
   return summary;
 }
 
-std::string saved_text(const std::optional<io::ProbesCsv>& probes) {
-  if (!probes) return "summary.json";
-  return "probes.csv (t = 0 to " + number_text(probes->last_time()) + " s) and summary.json";
+std::string saved_text(const std::optional<io::ProbesCsv>& probes, const std::optional<detail::SnapshotOutput>& snapshots) {
+  std::vector<std::string> files;
+  if (probes) files.push_back(detail::saved_series("probes.csv", probes->last_time()));
+  if (snapshots) files.push_back(snapshots->saved_text());
+  return detail::saved_text(files);
 }
 
 }  // namespace
@@ -150,6 +152,7 @@ RunOutcome run_gas(const config::LoadedCase& loaded, plugin::Registry& registry,
   fs::create_directories(options.out_dir);
   fs::remove(options.out_dir / "summary.json");
   fs::remove(options.out_dir / "probes.csv");
+  detail::SnapshotOutput::remove_stale(options.out_dir);
 
   const json& slot = resolved["gas"]["solver"];
   plugin::GasSolver solver(
@@ -173,6 +176,7 @@ RunOutcome run_gas(const config::LoadedCase& loaded, plugin::Registry& registry,
   const double end = resolved["time"]["end"].get<double>();
   const std::vector<gas::Probe> probes = gas::probes_from_case(resolved);
   std::optional<io::ProbesCsv> probe_csv;
+  std::optional<detail::SnapshotOutput> snapshots;
   std::optional<io::Progress> progress;
   if (options.progress) progress.emplace(io::Progress::on_stderr(end));
   const auto values = [&] { return probe_values(grid, fields, probes, props.outlet_pressure); };
@@ -182,6 +186,14 @@ RunOutcome run_gas(const config::LoadedCase& loaded, plugin::Registry& registry,
       for (const auto& p : probes) names.push_back(p.name);
       probe_csv.emplace(options.out_dir / "probes.csv", names, resolved["output"]["probe_interval"].get<double>(), dt);
       probe_csv->at_step_end(0.0, values());
+    }
+    if (detail::SnapshotOutput::wanted(resolved)) {
+      detail::SnapshotOutput::Source source;
+      source.grid = &grid;
+      source.fields = &fields;
+      source.outlet_pressure = props.outlet_pressure;
+      snapshots.emplace(options.out_dir, resolved["output"]["snapshot_interval"].get<double>(), dt, source);
+      snapshots->at_step_end(0.0);
     }
     // Step k ends at exactly k dt (the last at time.end), as in the granular run.
     const auto n_steps = static_cast<uint64_t>(std::ceil(end / dt * (1 - 1e-12)));
@@ -196,10 +208,12 @@ RunOutcome run_gas(const config::LoadedCase& loaded, plugin::Registry& registry,
       state.time = t_end;
       ++state.steps;
       if (probe_csv && probe_csv->due(state.time)) probe_csv->at_step_end(state.time, values());  // 7. probes
+      if (snapshots) snapshots->at_step_end(state.time);  //    and snapshots
       if (progress) progress->update(state.time, state.steps, 0);
     }
     const int signal = InterruptGuard::signal_number();
     if (probe_csv) probe_csv->at_end(state.time, values());
+    if (snapshots) snapshots->at_end(state.time);
     if (progress) progress->finish(state.time, state.steps, 0);
 
     RunOutcome outcome;
@@ -216,7 +230,7 @@ RunOutcome run_gas(const config::LoadedCase& loaded, plugin::Registry& registry,
     summary["message"] = e.what();
     write_summary(options.out_dir, summary);
     throw RunError(std::string(e.what()) + " (in step " + std::to_string(state.steps + 1) + ", after t = " +
-                   number_text(state.time) + " s; saved " + saved_text(probe_csv) + " with status \"failed\" in " +
+                   number_text(state.time) + " s; saved " + saved_text(probe_csv, snapshots) + " with status \"failed\" in " +
                    options.out_dir.string() + ")");
   } catch (const std::exception& e) {
     json summary = summary_json("failed", resolved, grid, stepper.stats(), state);

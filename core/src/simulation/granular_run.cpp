@@ -34,6 +34,7 @@ using json = nlohmann::json;
 using detail::Clock;
 using detail::EnergyOutput;
 using detail::make_closure;
+using detail::SnapshotOutput;
 using detail::seconds_since;
 using detail::write_summary;
 using detail::writes_csv;
@@ -60,6 +61,27 @@ struct RunState {
   Clock::time_point started = Clock::now();
 };
 
+// energy.csv and the snapshots (step 7), each if the case asks for it.
+struct Outputs {
+  std::optional<EnergyOutput> energy;
+  std::optional<SnapshotOutput> snapshots;
+  void at_step_end(double t, const Particles& particles, const EngineCounters& counters) {
+    if (energy) energy->at_step_end(t, particles, counters);
+    if (snapshots) snapshots->at_step_end(t);
+  }
+  void at_end(double t, const Particles& particles, const EngineCounters& counters) {
+    if (energy) energy->at_end(t, particles, counters);
+    if (snapshots) snapshots->at_end(t);
+  }
+  // "energy.csv (t = 0 to 0.0123 s), particles.pvd (...) and summary.json" for messages.
+  std::string saved_text() const {
+    std::vector<std::string> files;
+    if (energy) files.push_back(detail::saved_series("energy.csv", energy->last_time()));
+    if (snapshots) files.push_back(snapshots->saved_text());
+    return detail::saved_text(files);
+  }
+};
+
 // 5. External forces: v += g dt for every particle (explicit first order; PHYSICS.md 1.5).
 void kick(Particles& particles, const Vec& gravity, double dt) {
   for (int k = 0; k < kDim; ++k) {
@@ -69,26 +91,26 @@ void kick(Particles& particles, const Vec& gravity, double dt) {
 }
 
 // One time step of a granular-only run, in the order of ARCHITECTURE.md "One time step".
-void step(Particles& particles, CollisionEngine& engine, const Vec& gravity, double dt,
-          std::optional<EnergyOutput>& energy, RunState& state) {
+void step(Particles& particles, CollisionEngine& engine, const Vec& gravity, double dt, Outputs& outputs,
+          RunState& state) {
   kick(particles, gravity, dt);                           // 5. external forces (gravity)
   const auto engine_start = Clock::now();
   engine.advance(dt);                                     // 6. free flight with collisions
   state.engine_seconds += seconds_since(engine_start);
   ++state.steps;
-  if (energy) energy->at_step_end(engine.time(), particles, engine.counters());  // 7. outputs
+  outputs.at_step_end(engine.time(), particles, engine.counters());  // 7. outputs
 }
 
 // Steps from t = 0 to settings.end; step k ends at exactly k dt (the last one at end, shorter if
 // end is no multiple of dt), so times do not drift by summing dt. Returns false when a signal
 // stopped the loop (at the end of the step in progress; before the first step if it came earlier).
-bool time_loop(Particles& particles, CollisionEngine& engine, const LoopSettings& settings,
-               std::optional<EnergyOutput>& energy, io::Progress* progress, RunState& state) {
+bool time_loop(Particles& particles, CollisionEngine& engine, const LoopSettings& settings, Outputs& outputs,
+               io::Progress* progress, RunState& state) {
   const auto n_steps = static_cast<uint64_t>(std::ceil(settings.end / settings.dt * (1 - 1e-12)));
   for (uint64_t k = state.steps + 1; k <= n_steps; ++k) {
     if (InterruptGuard::requested()) return false;
     const double t_end = k == n_steps ? settings.end : static_cast<double>(k) * settings.dt;
-    step(particles, engine, settings.gravity, t_end - engine.time(), energy, state);
+    step(particles, engine, settings.gravity, t_end - engine.time(), outputs, state);
     const EngineCounters& c = engine.counters();
     if (progress != nullptr)
       progress->update(engine.time(), state.steps, c.collisions_particle_particle + c.collisions_particle_wall);
@@ -109,14 +131,6 @@ json summary_json(const std::string& status, const json& resolved, const Particl
   summary["particles"] = particles.size();
   summary["hsdpm_version"] = HSDPM_VERSION_STRING;
   return summary;
-}
-
-// "energy.csv (t = 0 to 0.0123 s) and summary.json" for messages.
-std::string saved_text(const std::optional<EnergyOutput>& energy) {
-  if (!energy) return "summary.json";
-  char range[96];
-  std::snprintf(range, sizeof(range), "energy.csv (t = 0 to %.6g s) and summary.json", energy->last_time());
-  return range;
 }
 
 }  // namespace
@@ -150,6 +164,7 @@ RunOutcome run_granular(const config::LoadedCase& loaded, plugin::Registry& regi
   RunState state;
   fs::create_directories(options.out_dir);
   fs::remove(options.out_dir / "summary.json");  // a stale summary must not outlive a new run
+  SnapshotOutput::remove_stale(options.out_dir);
 
   Closures closures{
       make_closure<plugin::SizeDistribution>(loaded, registry, HSDPM_KIND_SIZE_DISTRIBUTION,
@@ -168,18 +183,23 @@ RunOutcome run_granular(const config::LoadedCase& loaded, plugin::Registry& regi
 
   CollisionEngine engine(particles, engine_settings(resolved), closures.particle_particle,
                          closures.particle_wall);
-  std::optional<EnergyOutput> energy;
+  Outputs outputs;
   std::optional<io::Progress> progress;
   if (options.progress) progress.emplace(io::Progress::on_stderr(settings.end));
   try {
-    if (writes_csv(resolved)) {
-      energy.emplace(options.out_dir / "energy.csv", resolved["output"]["energy_interval"].get<double>(),
-                     settings.dt);
-      energy->at_step_end(0.0, particles, engine.counters());
+    if (writes_csv(resolved))
+      outputs.energy.emplace(options.out_dir / "energy.csv", resolved["output"]["energy_interval"].get<double>(),
+                             settings.dt);
+    if (SnapshotOutput::wanted(resolved)) {
+      SnapshotOutput::Source source;
+      source.particles = &particles;
+      outputs.snapshots.emplace(options.out_dir, resolved["output"]["snapshot_interval"].get<double>(), settings.dt,
+                                source);
     }
-    const bool completed = time_loop(particles, engine, settings, energy, progress ? &*progress : nullptr, state);
+    outputs.at_step_end(0.0, particles, engine.counters());
+    const bool completed = time_loop(particles, engine, settings, outputs, progress ? &*progress : nullptr, state);
     const int signal = InterruptGuard::signal_number();
-    if (energy) energy->at_end(engine.time(), particles, engine.counters());
+    outputs.at_end(engine.time(), particles, engine.counters());
     const EngineCounters& c = engine.counters();
     if (progress) progress->finish(engine.time(), state.steps, c.collisions_particle_particle + c.collisions_particle_wall);
 
@@ -199,7 +219,7 @@ RunOutcome run_granular(const config::LoadedCase& loaded, plugin::Registry& regi
     char where[64];
     std::snprintf(where, sizeof(where), "%.6g", engine.time());
     throw RunError(std::string(e.what()) + " (in step " + std::to_string(state.steps + 1) + ", after t = " +
-                   where + " s; saved " + saved_text(energy) + " with status \"failed\" in " +
+                   where + " s; saved " + outputs.saved_text() + " with status \"failed\" in " +
                    options.out_dir.string() + ")");
   } catch (const std::exception& e) {
     json summary = summary_json("failed", resolved, particles, engine, state);

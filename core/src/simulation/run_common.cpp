@@ -23,6 +23,16 @@ std::string number_text(double x) {
   return buffer;
 }
 
+std::string saved_series(const std::string& name, double last_time) {
+  return name + " (t = 0 to " + number_text(last_time) + " s)";
+}
+
+std::string saved_text(const std::vector<std::string>& files) {
+  std::string text;
+  for (size_t k = 0; k < files.size(); ++k) text += files[k] + (k + 1 < files.size() ? ", " : " and ");
+  return text + "summary.json";
+}
+
 bool writes_csv(const nlohmann::json& resolved) {
   for (const auto& f : resolved["output"]["formats"])
     if (f == "csv") return true;
@@ -50,6 +60,65 @@ void EnergyOutput::write(double t, const Particles& p, const EngineCounters& c) 
   csv_.write_row({t, p.kinetic_energy_translational(), p.kinetic_energy_rotational(), p.granular_temperature(),
                   c.collisions_particle_particle, c.collisions_particle_wall});
   last_time_ = t;
+}
+
+bool SnapshotOutput::wanted(const nlohmann::json& resolved) {
+  const nlohmann::json& output = resolved["output"];
+  if (!output["snapshot_interval"].is_number()) return false;
+  for (const auto& f : output["formats"])
+    if (f == "vtk") return true;
+  return false;
+}
+
+void SnapshotOutput::remove_stale(const std::filesystem::path& out_dir) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (!fs::is_directory(out_dir, error)) return;
+  const auto numbered = [](const std::string& name, const std::string& prefix, const std::string& suffix) {
+    if (name.size() != prefix.size() + 6 + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+      return false;
+    for (size_t k = prefix.size(); k < prefix.size() + 6; ++k)
+      if (name[k] < '0' || name[k] > '9') return false;
+    return true;
+  };
+  std::vector<fs::path> stale;
+  for (const auto& entry : fs::directory_iterator(out_dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name == "particles.pvd" || name == "gas.pvd" || numbered(name, "particles_", ".vtp") ||
+        numbered(name, "gas_", ".vtr"))
+      stale.push_back(entry.path());
+  }
+  for (const auto& path : stale) fs::remove(path);
+}
+
+SnapshotOutput::SnapshotOutput(const std::filesystem::path& out_dir, double interval, double dt, Source source)
+    : source_(source), interval_(interval), tolerance_(1e-6 * dt) {
+  if (source_.particles != nullptr) particles_.emplace(out_dir, "particles", "vtp");
+  if (source_.grid != nullptr && source_.fields != nullptr) gas_.emplace(out_dir, "gas", "vtr");
+}
+
+void SnapshotOutput::at_step_end(double t) {
+  if (t + tolerance_ < next_index_ * interval_) return;
+  write(t);
+  next_index_ = static_cast<uint64_t>(std::floor((t + tolerance_) / interval_)) + 1;
+}
+
+void SnapshotOutput::at_end(double t) {
+  if (written_ == 0 || t != last_time_) write(t);
+}
+
+void SnapshotOutput::write(double t) {
+  if (particles_) particles_->write(t, io::particles_vtp(*source_.particles));
+  if (gas_) gas_->write(t, io::gas_vtr(*source_.grid, *source_.fields, source_.outlet_pressure));
+  ++written_;
+  last_time_ = t;
+}
+
+std::string SnapshotOutput::saved_text() const {
+  const std::string files = particles_ && gas_ ? "particles.pvd and gas.pvd" : particles_ ? "particles.pvd" : "gas.pvd";
+  return files + " (" + std::to_string(written_) + (written_ == 1 ? " snapshot" : " snapshots") + ", t = 0 to " +
+         number_text(last_time_) + " s)";
 }
 
 std::vector<double> probe_values(const gas::GasGrid& grid, const gas::GasFields& fields,

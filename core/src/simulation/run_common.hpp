@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "hsdpm/gas/grid.hpp"
 #include "hsdpm/gas/probes.hpp"
 #include "hsdpm/io/csv_writer.hpp"
+#include "hsdpm/io/vtk.hpp"
 #include "hsdpm/particles/particles.hpp"
 #include "hsdpm/plugin/registry.hpp"
 #include "hsdpm/simulation/gas_run.hpp"
@@ -31,6 +33,11 @@ inline double seconds_since(Clock::time_point start) {
 
 // "%.6g" for messages.
 std::string number_text(double x);
+
+// "NAME (t = 0 to T s)", and the files a run saved followed by summary.json ("a, b and
+// summary.json"), for the messages of a run that stopped.
+std::string saved_series(const std::string& name, double last_time);
+std::string saved_text(const std::vector<std::string>& files);
 
 // Whether output.formats has "csv".
 bool writes_csv(const nlohmann::json& resolved);
@@ -70,6 +77,44 @@ class EnergyOutput {
   double interval_;
   double tolerance_;  // [s]; output times are compared with step ends computed as k * dt
   uint64_t next_index_ = 0;
+  double last_time_ = 0.0;
+};
+
+// The ParaView snapshots of a run (io/vtk.hpp) when output.formats has "vtk" and
+// output.snapshot_interval is a number: at t = 0, at the end of the first step that reaches each
+// multiple of the interval (as energy.csv), and at the time the run stopped if that is not one.
+// Each snapshot writes the particles (particles.pvd) if the run has them and the gas (gas.pvd) if
+// it has one.
+class SnapshotOutput {
+ public:
+  struct Source {
+    const Particles* particles = nullptr;  // null: a gas-only run
+    const gas::GasGrid* grid = nullptr;    // null (with fields): a granular run
+    const gas::GasFields* fields = nullptr;
+    double outlet_pressure = 0.0;          // [Pa], for the gauge pressure
+  };
+  // Whether the resolved case asks for snapshots.
+  static bool wanted(const nlohmann::json& resolved);
+  // Removes the snapshot files and collections a previous run left in out_dir (a new run must not
+  // be listed beside an old one's files).
+  static void remove_stale(const std::filesystem::path& out_dir);
+
+  SnapshotOutput(const std::filesystem::path& out_dir, double interval, double dt, Source source);
+  // The snapshot due at the end of a step at t, if any.
+  void at_step_end(double t);
+  // The last snapshot when the run stops between two multiples of the interval.
+  void at_end(double t);
+  // "particles.pvd and gas.pvd (4 snapshots, t = 0 to 0.15 s)" for messages.
+  std::string saved_text() const;
+
+ private:
+  void write(double t);
+  Source source_;
+  std::optional<io::VtkSeries> particles_, gas_;
+  double interval_;
+  double tolerance_;  // [s], as in EnergyOutput
+  uint64_t next_index_ = 0;
+  size_t written_ = 0;
   double last_time_ = 0.0;
 };
 
