@@ -6,7 +6,10 @@
 //   - BM_DependentLoads: a chain of loads, each address read from the previous line (a random
 //     cyclic permutation of the lines): the full latency of one access;
 //   - BM_IndependentLoads: loads of random lines whose addresses do not depend on each other: the
-//     best case, every miss overlapped with the others the core can keep in flight.
+//     best case, every miss overlapped with the others the core can keep in flight;
+//   - BM_PrefetchedLoads: the chain of BM_DependentLoads with each line asked for (a software
+//     prefetch) 16 loads ahead, its address taken from a copy of the cycle: what asking early
+//     does for a chain whose addresses are known.
 // Arguments: the working set [MiB], and 1 to allocate it as the engine allocates its arrays (2 MiB
 // aligned, advised for transparent huge pages) or 0 for ordinary memory. The counter
 // huge_page_share is the share of the process's anonymous memory that the kernel backs with huge
@@ -74,23 +77,34 @@ struct Buffer {
   }
 };
 
-void BM_DependentLoads(benchmark::State& state) {
-  Buffer buffer(static_cast<size_t>(state.range(0)), state.range(1) != 0);
-  // Each line's first word holds the index of the next line's first word, along one random cycle
-  // through all the lines (Sattolo's shuffle), so the prefetchers cannot guess the next address.
+// One random cycle through all the lines of the buffer (Sattolo's shuffle): each line's first word
+// holds the index of the next line's first word, so the hardware prefetchers cannot guess the
+// next address. Returns the cycle's lines in order.
+std::vector<uint32_t> link_cycle(Buffer& buffer) {
   std::vector<uint32_t> cycle(buffer.lines);
   for (size_t i = 0; i < cycle.size(); ++i) cycle[i] = static_cast<uint32_t>(i);
   hsdpm::sdk::CounterRng rng(7, 0, 0);
   for (size_t i = cycle.size() - 1; i > 0; --i) std::swap(cycle[i], cycle[static_cast<size_t>(rng.uniform() * i)]);
   for (size_t i = 0; i < cycle.size(); ++i)
     buffer.data[cycle[i] * kWordsPerLine] = cycle[(i + 1) % cycle.size()] * kWordsPerLine;
+  return cycle;
+}
+
+// The chain along the cycle; with `ahead` > 0, the line `ahead` loads on is asked for first.
+void chase(benchmark::State& state, size_t ahead) {
+  Buffer buffer(static_cast<size_t>(state.range(0)), state.range(1) != 0);
+  const std::vector<uint32_t> cycle = link_cycle(buffer);
   const double share = huge_page_share();
   constexpr size_t kLoads = 1 << 22;
-  uint64_t at = 0;
+  uint64_t at = cycle[0] * kWordsPerLine;
+  size_t step = 0;
   LoadTimer timer;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
-    for (size_t k = 0; k < kLoads; ++k) at = buffer.data[at];
+    for (size_t k = 0; k < kLoads; ++k, ++step) {
+      if (ahead > 0) __builtin_prefetch(buffer.data + cycle[(step + ahead) % cycle.size()] * kWordsPerLine);
+      at = buffer.data[at];
+    }
     benchmark::DoNotOptimize(at);
     timer.spent += std::chrono::steady_clock::now() - start;
     timer.loads += kLoads;
@@ -98,6 +112,9 @@ void BM_DependentLoads(benchmark::State& state) {
   timer.report(state);
   state.counters["huge_page_share"] = share;
 }
+
+void BM_DependentLoads(benchmark::State& state) { chase(state, 0); }
+void BM_PrefetchedLoads(benchmark::State& state) { chase(state, 16); }
 
 void BM_IndependentLoads(benchmark::State& state) {
   Buffer buffer(static_cast<size_t>(state.range(0)), state.range(1) != 0);
@@ -130,5 +147,6 @@ void sizes(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_DependentLoads)->Apply(sizes)->ArgNames({"MiB", "huge"})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IndependentLoads)->Apply(sizes)->ArgNames({"MiB", "huge"})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PrefetchedLoads)->Apply(sizes)->ArgNames({"MiB", "huge"})->Unit(benchmark::kMillisecond);
 
 }  // namespace
