@@ -281,3 +281,18 @@ TEST_F(RunTest, NoSnapshotsUnlessAsked) {
   EXPECT_FALSE(fs::exists(dir_ / "b" / "particles.pvd"));
   EXPECT_FALSE(fs::exists(dir_ / "b" / "particles_000000.vtp"));
 }
+
+// "hdf5" and checkpoint_interval are valid input but not built yet: the run says so and goes on.
+TEST_F(RunTest, UnbuiltOutputsAreNamedInAWarning) {
+  json c = small_case(0.001);
+  c["output"]["formats"] = {"csv", "hdf5"};
+  c["output"]["checkpoint_interval"] = 0.01;
+  ASSERT_EQ(hsdpm("run '" + write_case(c).string() + "' --out '" + (dir_ / "out").string() + "'"), 0) << err();
+  EXPECT_NE(err().find("warning: output.formats: \"hdf5\" (snapshots.h5, checkpoint.h5) is not implemented yet"),
+            std::string::npos)
+      << err();
+  EXPECT_NE(err().find("warning: output.checkpoint_interval: checkpoints are not implemented yet"), std::string::npos)
+      << err();
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "energy.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "snapshots.h5"));
+}
