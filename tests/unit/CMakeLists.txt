@@ -39,5 +39,6 @@ target_include_directories(hsdpm_unit_event_calendar PRIVATE "${PROJECT_SOURCE_D
 # The void fraction of the gas cells from particle positions (exact disc-cell overlaps, issue 5).
 hsdpm_add_gtest(hsdpm_unit_void_fraction SOURCES void_fraction_test.cpp LABELS unit)
 
-# The ParaView snapshots (io/vtk.hpp), read back as ParaView reads them.
-hsdpm_add_gtest(hsdpm_unit_vtk SOURCES test_vtk.cpp LABELS unit)
+# Outputs: the schedule of outputs at an interval, and the ParaView snapshots (io/vtk.hpp) read
+# back as ParaView reads them.
+hsdpm_add_gtest(hsdpm_unit_io SOURCES test_vtk.cpp test_output_schedule.cpp LABELS unit)

@@ -1,8 +1,6 @@
 // probes_csv.cpp - probes.csv rows at the probe interval (see probes_csv.hpp).
 #include "hsdpm/io/probes_csv.hpp"
 
-#include <cmath>
-
 namespace hsdpm::io {
 
 namespace {
@@ -17,23 +15,21 @@ std::vector<std::string> columns_of(const std::vector<std::string>& names) {
 
 ProbesCsv::ProbesCsv(const std::filesystem::path& file, const std::vector<std::string>& names, double interval,
                      double dt)
-    : csv_(file, columns_of(names)), interval_(interval), tolerance_(1e-6 * dt) {}
+    : csv_(file, columns_of(names)), schedule_(interval, dt) {}
 
 void ProbesCsv::at_step_end(double t, const std::vector<double>& values) {
-  if (!due(t)) return;
-  write(t, values);
-  next_index_ = static_cast<uint64_t>(std::floor((t + tolerance_) / interval_)) + 1;
+  if (schedule_.due(t)) write(t, values);
 }
 
 void ProbesCsv::at_end(double t, const std::vector<double>& values) {
-  if (csv_.rows() == 0 || t != last_time_) write(t, values);
+  if (schedule_.final_due(t)) write(t, values);
 }
 
 void ProbesCsv::write(double t, const std::vector<double>& values) {
   std::vector<CsvValue> row{t};
   row.insert(row.end(), values.begin(), values.end());
   csv_.write_row(row);
-  last_time_ = t;
+  schedule_.wrote(t);
 }
 
 }  // namespace hsdpm::io

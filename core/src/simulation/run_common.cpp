@@ -44,22 +44,20 @@ void write_summary(const std::filesystem::path& out_dir, const nlohmann::json& s
 }
 
 EnergyOutput::EnergyOutput(const std::filesystem::path& file, double interval, double dt)
-    : csv_(file, kEnergyColumns), interval_(interval), tolerance_(1e-6 * dt) {}
+    : csv_(file, kEnergyColumns), schedule_(interval, dt) {}
 
 void EnergyOutput::at_step_end(double t, const Particles& p, const EngineCounters& c) {
-  if (t + tolerance_ < next_index_ * interval_) return;
-  write(t, p, c);
-  next_index_ = static_cast<uint64_t>(std::floor((t + tolerance_) / interval_)) + 1;
+  if (schedule_.due(t)) write(t, p, c);
 }
 
 void EnergyOutput::at_end(double t, const Particles& p, const EngineCounters& c) {
-  if (csv_.rows() == 0 || t != last_time_) write(t, p, c);
+  if (schedule_.final_due(t)) write(t, p, c);
 }
 
 void EnergyOutput::write(double t, const Particles& p, const EngineCounters& c) {
   csv_.write_row({t, p.kinetic_energy_translational(), p.kinetic_energy_rotational(), p.granular_temperature(),
                   c.collisions_particle_particle, c.collisions_particle_wall});
-  last_time_ = t;
+  schedule_.wrote(t);
 }
 
 bool SnapshotOutput::wanted(const nlohmann::json& resolved) {
@@ -93,32 +91,30 @@ void SnapshotOutput::remove_stale(const std::filesystem::path& out_dir) {
 }
 
 SnapshotOutput::SnapshotOutput(const std::filesystem::path& out_dir, double interval, double dt, Source source)
-    : source_(source), interval_(interval), tolerance_(1e-6 * dt) {
+    : source_(source), schedule_(interval, dt) {
   if (source_.particles != nullptr) particles_.emplace(out_dir, "particles", "vtp");
   if (source_.grid != nullptr && source_.fields != nullptr) gas_.emplace(out_dir, "gas", "vtr");
 }
 
 void SnapshotOutput::at_step_end(double t) {
-  if (t + tolerance_ < next_index_ * interval_) return;
-  write(t);
-  next_index_ = static_cast<uint64_t>(std::floor((t + tolerance_) / interval_)) + 1;
+  if (schedule_.due(t)) write(t);
 }
 
 void SnapshotOutput::at_end(double t) {
-  if (written_ == 0 || t != last_time_) write(t);
+  if (schedule_.final_due(t)) write(t);
 }
 
 void SnapshotOutput::write(double t) {
   if (particles_) particles_->write(t, io::particles_vtp(*source_.particles));
   if (gas_) gas_->write(t, io::gas_vtr(*source_.grid, *source_.fields, source_.outlet_pressure));
   ++written_;
-  last_time_ = t;
+  schedule_.wrote(t);
 }
 
 std::string SnapshotOutput::saved_text() const {
   const std::string files = particles_ && gas_ ? "particles.pvd and gas.pvd" : particles_ ? "particles.pvd" : "gas.pvd";
   return files + " (" + std::to_string(written_) + (written_ == 1 ? " snapshot" : " snapshots") + ", t = 0 to " +
-         number_text(last_time_) + " s)";
+         number_text(schedule_.last_time()) + " s)";
 }
 
 std::vector<double> probe_values(const gas::GasGrid& grid, const gas::GasFields& fields,

@@ -18,6 +18,7 @@
 #include "hsdpm/gas/grid.hpp"
 #include "hsdpm/gas/probes.hpp"
 #include "hsdpm/io/csv_writer.hpp"
+#include "hsdpm/io/output_schedule.hpp"
 #include "hsdpm/io/vtk.hpp"
 #include "hsdpm/particles/particles.hpp"
 #include "hsdpm/plugin/registry.hpp"
@@ -59,8 +60,7 @@ Model make_closure(const config::LoadedCase& loaded, plugin::Registry& registry,
   return Model(entry, slot.value("params", nlohmann::json::object()));
 }
 
-// energy.csv (contract: ARCHITECTURE.md "a run directory"): a row at every multiple of the interval
-// (t = 0 first) and one at the time the run stopped, if that is not a multiple.
+// energy.csv (contract: ARCHITECTURE.md "a run directory"): rows at the times of io::OutputSchedule.
 class EnergyOutput {
  public:
   EnergyOutput(const std::filesystem::path& file, double interval, double dt);
@@ -69,21 +69,16 @@ class EnergyOutput {
   void at_step_end(double t, const Particles& p, const EngineCounters& c);
   // The final row when the run ends between two multiples of the interval.
   void at_end(double t, const Particles& p, const EngineCounters& c);
-  double last_time() const { return last_time_; }
+  double last_time() const { return schedule_.last_time(); }
 
  private:
   void write(double t, const Particles& p, const EngineCounters& c);
   io::CsvWriter csv_;
-  double interval_;
-  double tolerance_;  // [s]; output times are compared with step ends computed as k * dt
-  uint64_t next_index_ = 0;
-  double last_time_ = 0.0;
+  io::OutputSchedule schedule_;
 };
 
 // The ParaView snapshots of a run (io/vtk.hpp) when output.formats has "vtk" and
-// output.snapshot_interval is a number: at t = 0, at the end of the first step that reaches each
-// multiple of the interval (as energy.csv), and at the time the run stopped if that is not one.
-// Each snapshot writes the particles (particles.pvd) if the run has them and the gas (gas.pvd) if
+// output.snapshot_interval is a number, at the times of io::OutputSchedule. Each snapshot writes the particles (particles.pvd) if the run has them and the gas (gas.pvd) if
 // it has one.
 class SnapshotOutput {
  public:
@@ -111,11 +106,8 @@ class SnapshotOutput {
   void write(double t);
   Source source_;
   std::optional<io::VtkSeries> particles_, gas_;
-  double interval_;
-  double tolerance_;  // [s], as in EnergyOutput
-  uint64_t next_index_ = 0;
+  io::OutputSchedule schedule_;
   size_t written_ = 0;
-  double last_time_ = 0.0;
 };
 
 // The probes' values, one per probe (gas/probes.hpp).

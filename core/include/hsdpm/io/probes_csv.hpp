@@ -1,9 +1,7 @@
 // hsdpm/io/probes_csv.hpp - probes.csv: header `time,<probe names>`, a row per probe interval.
 //
-// Rows (the same rule as energy.csv, docs/running.md): one at t = 0, one at the end of the first
-// step that reaches each multiple of the interval, and one at the time the run stopped when that is
-// not a multiple, so the last row is always the final state. Each row is flushed when written
-// (io::CsvWriter), so an interrupted or killed run keeps every complete row.
+// Rows at the times of io::OutputSchedule (the same rule as energy.csv, docs/running.md). Each row
+// is flushed when written (io::CsvWriter), so an interrupted or killed run keeps every complete row.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +10,7 @@
 #include <vector>
 
 #include "hsdpm/io/csv_writer.hpp"
+#include "hsdpm/io/output_schedule.hpp"
 
 namespace hsdpm::io {
 
@@ -23,22 +22,19 @@ class ProbesCsv {
             double dt);
 
   // Whether a row is due at the end of a step ending at t.
-  bool due(double t) const { return t + tolerance_ >= static_cast<double>(next_index_) * interval_; }
+  bool due(double t) const { return schedule_.due(t); }
   // Writes the row of time t (values: one per probe) if due(t).
   void at_step_end(double t, const std::vector<double>& values);
   // Writes the final row at t unless the last row already has this time.
   void at_end(double t, const std::vector<double>& values);
 
   size_t rows() const { return csv_.rows(); }
-  double last_time() const { return last_time_; }
+  double last_time() const { return schedule_.last_time(); }
 
  private:
   void write(double t, const std::vector<double>& values);
   CsvWriter csv_;
-  double interval_;
-  double tolerance_;
-  uint64_t next_index_ = 0;
-  double last_time_ = 0.0;
+  OutputSchedule schedule_;
 };
 
 }  // namespace hsdpm::io
