@@ -56,6 +56,8 @@ set(HSDPM_FIXTURE_PLUGIN_DIR "${CMAKE_BINARY_DIR}/fixture-plugins")
 
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
+# snapshots.h5: the HDF5 C library (Debian's serial build, libhdf5-dev).
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 include(cmake/HsdpmPlugin.cmake)
 

@@ -39,6 +39,7 @@ add_library(hsdpm_core STATIC
   src/gas/probes.cpp
   src/io/probes_csv.cpp
   src/io/vtk.cpp
+  src/io/hdf5_snapshots.cpp
   src/simulation/gas_run.cpp
   src/simulation/run_common.cpp
   src/coupling/void_fraction.cpp
@@ -54,7 +55,12 @@ target_include_directories(hsdpm_core PUBLIC
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>"
   "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
-target_link_libraries(hsdpm_core PUBLIC hsdpm_abi nlohmann_json::nlohmann_json PRIVATE ${CMAKE_DL_LIBS})
+# snapshots.h5 (io/hdf5_snapshots.cpp): the shared HDF5 library by its path rather than the
+# HDF5::HDF5 target, so that the installed package's static hsdpm::core needs no find_package(HDF5)
+# in its users (which needs the C language enabled there); libhdf5.so brings its own dependencies.
+target_link_libraries(hsdpm_core PUBLIC hsdpm_abi nlohmann_json::nlohmann_json
+                      PRIVATE ${CMAKE_DL_LIBS} "${HDF5_C_LIBRARY_hdf5}")
+target_include_directories(hsdpm_core PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(hsdpm_core PRIVATE
   HSDPM_PLUGIN_DIR_FROM_BIN="${HSDPM_PLUGIN_DIR_FROM_BIN}")
 

@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev                                           # linear algebra
   python3-numpy python3-matplotlib                        # tools/hsdpm_plot.py (plots, statistics)
   libsundials-dev                                         # KINSOL (the kinsol gas solver)
+  libhdf5-dev                                             # snapshots.h5
 )
 
 missing=()

@@ -232,14 +232,9 @@ int cmd_run(const RunArgs& opt) {
   for (const char* stale : {"summary.json", "energy.csv", "probes.csv", "settled.csv"}) fs::remove(out_dir / stale);
   hsdpm::io::write_file_atomically(out_dir / "case.resolved.json", loaded.resolved.dump(2) + "\n");
 
-  // Accepted by the schema (the run-directory contract names these files) but not built yet:
-  // say so rather than leave a researcher looking for files that never come.
-  const json& output = loaded.resolved["output"];
-  for (const auto& format : output["formats"])
-    if (format == "hdf5")
-      std::cerr << "hsdpm run: warning: output.formats: \"hdf5\" (snapshots.h5, checkpoint.h5) is not implemented "
-                   "yet; nothing is written for it (\"vtk\" writes ParaView snapshots)\n";
-  if (output["checkpoint_interval"].is_number())
+  // Accepted by the schema (the run-directory contract names checkpoint.h5) but not built yet: say
+  // so rather than leave a researcher looking for a file that never comes.
+  if (loaded.resolved["output"]["checkpoint_interval"].is_number())
     std::cerr << "hsdpm run: warning: output.checkpoint_interval: checkpoints are not implemented yet; none is "
                  "written\n";
 

@@ -6,6 +6,7 @@ add_dependencies(cli_test hsdpm ${hsdpm_all_plugins})
 
 # `hsdpm run` on granular-only cases: the run directory's files, --end-time, interrupts.
 hsdpm_add_gtest(run_test SOURCES run_test.cpp LABELS cli)
+target_link_libraries(run_test PRIVATE HDF5::HDF5)  # reads snapshots.h5 back
 add_dependencies(run_test hsdpm ${hsdpm_all_plugins})
 
 # `hsdpm run` on gas-only cases: the fake gas solver fixture, and the real implicit_pressure solver on

@@ -218,9 +218,10 @@ TEST_F(CoupledRunTest, PeriodicDomainIsRefused) {
 // stage writes none): the particles and the gas on its grid.
 TEST_F(CoupledRunTest, SnapshotsOfParticlesAndGas) {
   json c = tiny_bed(0.01);
-  c["output"]["formats"] = {"csv", "vtk"};
+  c["output"]["formats"] = {"csv", "vtk", "hdf5"};
   c["output"]["snapshot_interval"] = 0.005;
   ASSERT_EQ(run(c), 0) << err();
+  EXPECT_GT(fs::file_size(out_dir() / "snapshots.h5"), 0u);
   for (const char* series : {"particles", "gas"}) {
     const std::string pvd = slurp(out_dir() / (std::string(series) + ".pvd"));
     for (int k = 0; k < 3; ++k) {

@@ -5,6 +5,8 @@
 // users rely on these files and exit codes (ARCHITECTURE.md, "Contract: a run directory").
 #include <gtest/gtest.h>
 
+#include <hdf5.h>
+
 #include "run_dir.hpp"
 
 #include <signal.h>
@@ -282,17 +284,46 @@ TEST_F(RunTest, NoSnapshotsUnlessAsked) {
   EXPECT_FALSE(fs::exists(dir_ / "b" / "particles_000000.vtp"));
 }
 
-// "hdf5" and checkpoint_interval are valid input but not built yet: the run says so and goes on.
-TEST_F(RunTest, UnbuiltOutputsAreNamedInAWarning) {
+// checkpoint_interval is valid input but not built yet: the run says so and goes on.
+TEST_F(RunTest, UnbuiltCheckpointsAreNamedInAWarning) {
   json c = small_case(0.001);
-  c["output"]["formats"] = {"csv", "hdf5"};
   c["output"]["checkpoint_interval"] = 0.01;
   ASSERT_EQ(hsdpm("run '" + write_case(c).string() + "' --out '" + (dir_ / "out").string() + "'"), 0) << err();
-  EXPECT_NE(err().find("warning: output.formats: \"hdf5\" (snapshots.h5, checkpoint.h5) is not implemented yet"),
-            std::string::npos)
-      << err();
   EXPECT_NE(err().find("warning: output.checkpoint_interval: checkpoints are not implemented yet"), std::string::npos)
       << err();
   EXPECT_TRUE(fs::exists(dir_ / "out" / "energy.csv"));
-  EXPECT_FALSE(fs::exists(dir_ / "out" / "snapshots.h5"));
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "checkpoint.h5"));
+}
+
+// With "hdf5" in output.formats: snapshots.h5 holds the same snapshots as the ParaView series, the
+// times in /time and the particles' positions along the snapshot axis.
+TEST_F(RunTest, Hdf5SnapshotsAtTheSameTimes) {
+  const fs::path out_dir = dir_ / "out";
+  json c = small_case(0.025);
+  c["output"]["formats"] = {"csv", "vtk", "hdf5"};
+  c["output"]["snapshot_interval"] = 0.01;
+  ASSERT_EQ(hsdpm("run '" + write_case(c).string() + "' --out '" + out_dir.string() + "'"), 0) << err();
+  const hid_t f = H5Fopen((out_dir / "snapshots.h5").string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const auto shape_of = [&](const char* name) {
+    std::vector<hsize_t> shape(3, 0);
+    const hid_t set = H5Dopen2(f, name, H5P_DEFAULT);
+    const hid_t space = H5Dget_space(set);
+    shape.resize(static_cast<size_t>(H5Sget_simple_extent_ndims(space)));
+    H5Sget_simple_extent_dims(space, shape.data(), nullptr);
+    H5Sclose(space);
+    H5Dclose(set);
+    return shape;
+  };
+  EXPECT_EQ(shape_of("time"), (std::vector<hsize_t>{4}));
+  EXPECT_EQ(shape_of("particles/x"), (std::vector<hsize_t>{4, 200}));
+  std::vector<double> times(4);
+  const hid_t set = H5Dopen2(f, "time", H5P_DEFAULT);
+  ASSERT_GE(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, times.data()), 0);
+  H5Dclose(set);
+  EXPECT_LE(H5Lexists(f, "gas", H5P_DEFAULT), 0) << "a granular run has no gas";
+  H5Fclose(f);
+  const auto listed = collection_of(out_dir / "particles.pvd");
+  ASSERT_EQ(listed.size(), 4u);
+  for (size_t k = 0; k < 4; ++k) EXPECT_EQ(times[k], listed[k].first) << k;
 }

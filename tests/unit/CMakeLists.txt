@@ -39,6 +39,7 @@ target_include_directories(hsdpm_unit_event_calendar PRIVATE "${PROJECT_SOURCE_D
 # The void fraction of the gas cells from particle positions (exact disc-cell overlaps, issue 5).
 hsdpm_add_gtest(hsdpm_unit_void_fraction SOURCES void_fraction_test.cpp LABELS unit)
 
-# Outputs: the schedule of outputs at an interval, and the ParaView snapshots (io/vtk.hpp) read
-# back as ParaView reads them.
-hsdpm_add_gtest(hsdpm_unit_io SOURCES test_vtk.cpp test_output_schedule.cpp LABELS unit)
+# Outputs: the schedule of outputs at an interval, the ParaView snapshots (io/vtk.hpp) read back as
+# ParaView reads them, and snapshots.h5 read back with the HDF5 library.
+hsdpm_add_gtest(hsdpm_unit_io SOURCES test_vtk.cpp test_output_schedule.cpp test_hdf5_snapshots.cpp LABELS unit)
+target_link_libraries(hsdpm_unit_io PRIVATE HDF5::HDF5)  # reads snapshots.h5 back

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
 
@@ -93,6 +94,24 @@ void set_void_fraction(const GasGrid& grid, GasFields& fields, const std::vector
       throw std::invalid_argument("void fraction: values must lie in (0, 1], got " + std::to_string(e));
   fields.eps = eps;
   fields.eps_old = eps;
+}
+
+CellValues interior_cell_values(const GasGrid& grid, const GasFields& fields, double outlet_pressure) {
+  const int nx = static_cast<int>(grid.nx()), ny = static_cast<int>(grid.ny());
+  const size_t cells = static_cast<size_t>(nx) * ny;
+  CellValues out;
+  for (auto* v : {&out.void_fraction, &out.pressure, &out.density, &out.velocity_x, &out.velocity_y}) v->resize(cells);
+  size_t at = 0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i, ++at) {
+      const size_t c = grid.c(i, j);
+      out.void_fraction[at] = fields.eps[c];
+      out.pressure[at] = fields.p[c] - outlet_pressure;
+      out.density[at] = fields.rho_g[c];
+      out.velocity_x[at] = 0.5 * (fields.u[grid.fx(i, j)] + fields.u[grid.fx(i + 1, j)]);
+      out.velocity_y[at] = 0.5 * (fields.v[grid.fy(i, j)] + fields.v[grid.fy(i, j + 1)]);
+    }
+  return out;
 }
 
 }  // namespace hsdpm::gas

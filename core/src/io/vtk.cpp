@@ -85,18 +85,12 @@ std::string particles_vtp(const Particles& p) {
 
 std::string gas_vtr(const gas::GasGrid& grid, const gas::GasFields& fields, double outlet_pressure) {
   const int nx = static_cast<int>(grid.nx()), ny = static_cast<int>(grid.ny());
-  const size_t cells = static_cast<size_t>(nx) * ny;
-  std::vector<double> eps(cells), pressure(cells), density(cells), velocity(3 * cells, 0.0);
-  size_t at = 0;
-  for (int j = 0; j < ny; ++j)  // VTK's order: x fastest
-    for (int i = 0; i < nx; ++i, ++at) {
-      const size_t c = grid.c(i, j);
-      eps[at] = fields.eps[c];
-      pressure[at] = fields.p[c] - outlet_pressure;
-      density[at] = fields.rho_g[c];
-      velocity[3 * at] = 0.5 * (fields.u[grid.fx(i, j)] + fields.u[grid.fx(i + 1, j)]);
-      velocity[3 * at + 1] = 0.5 * (fields.v[grid.fy(i, j)] + fields.v[grid.fy(i, j + 1)]);
-    }
+  const gas::CellValues cells = gas::interior_cell_values(grid, fields, outlet_pressure);  // VTK's order
+  std::vector<double> velocity(3 * cells.velocity_x.size(), 0.0);
+  for (size_t k = 0; k < cells.velocity_x.size(); ++k) {
+    velocity[3 * k] = cells.velocity_x[k];
+    velocity[3 * k + 1] = cells.velocity_y[k];
+  }
   std::vector<double> xs(nx + 1), ys(ny + 1), zs(1, 0.0);
   for (int i = 0; i <= nx; ++i) xs[i] = grid.x_face(i);
   for (int j = 0; j <= ny; ++j) ys[j] = grid.y_face(j);
@@ -104,9 +98,9 @@ std::string gas_vtr(const gas::GasGrid& grid, const gas::GasFields& fields, doub
   Appended data;
   std::string xml = file_open("RectilinearGrid") + "<RectilinearGrid WholeExtent=\"" + extent + "\">\n<Piece Extent=\"" +
                     extent + "\">\n<CellData Scalars=\"void_fraction\" Vectors=\"gas_velocity\">\n";
-  xml += data.array("Float64", "void_fraction", 1, eps);
-  xml += data.array("Float64", "pressure", 1, pressure);
-  xml += data.array("Float64", "gas_density", 1, density);
+  xml += data.array("Float64", "void_fraction", 1, cells.void_fraction);
+  xml += data.array("Float64", "pressure", 1, cells.pressure);
+  xml += data.array("Float64", "gas_density", 1, cells.density);
   xml += data.array("Float64", "gas_velocity", 3, velocity);
   xml += "</CellData>\n<Coordinates>\n";
   xml += data.array("Float64", "XCoordinates", 1, xs);

@@ -163,7 +163,7 @@ class RunWriters final : public StepOutputs {
       source.grid = &system.grid();
       source.fields = &system.fields();
       source.outlet_pressure = system.gas_properties().outlet_pressure;
-      snapshots_.emplace(out_dir, resolved["output"]["snapshot_interval"].get<double>(), dt, source);
+      snapshots_.emplace(out_dir, resolved, dt, source);
     }
     if (detail::writes_csv(resolved)) open_csv(resolved, out_dir, dt);
     at_step_end(0.0);

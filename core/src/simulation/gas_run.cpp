@@ -192,7 +192,7 @@ RunOutcome run_gas(const config::LoadedCase& loaded, plugin::Registry& registry,
       source.grid = &grid;
       source.fields = &fields;
       source.outlet_pressure = props.outlet_pressure;
-      snapshots.emplace(options.out_dir, resolved["output"]["snapshot_interval"].get<double>(), dt, source);
+      snapshots.emplace(options.out_dir, resolved, dt, source);
       snapshots->at_step_end(0.0);
     }
     // Step k ends at exactly k dt (the last at time.end), as in the granular run.

@@ -193,8 +193,7 @@ RunOutcome run_granular(const config::LoadedCase& loaded, plugin::Registry& regi
     if (SnapshotOutput::wanted(resolved)) {
       SnapshotOutput::Source source;
       source.particles = &particles;
-      outputs.snapshots.emplace(options.out_dir, resolved["output"]["snapshot_interval"].get<double>(), settings.dt,
-                                source);
+      outputs.snapshots.emplace(options.out_dir, resolved, settings.dt, source);
     }
     outputs.at_step_end(0.0, particles, engine.counters());
     const bool completed = time_loop(particles, engine, settings, outputs, progress ? &*progress : nullptr, state);

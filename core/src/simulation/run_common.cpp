@@ -60,12 +60,19 @@ void EnergyOutput::write(double t, const Particles& p, const EngineCounters& c) 
   schedule_.wrote(t);
 }
 
-bool SnapshotOutput::wanted(const nlohmann::json& resolved) {
-  const nlohmann::json& output = resolved["output"];
-  if (!output["snapshot_interval"].is_number()) return false;
-  for (const auto& f : output["formats"])
-    if (f == "vtk") return true;
+namespace {
+
+bool has_format(const nlohmann::json& resolved, const char* format) {
+  for (const auto& f : resolved["output"]["formats"])
+    if (f == format) return true;
   return false;
+}
+
+}  // namespace
+
+bool SnapshotOutput::wanted(const nlohmann::json& resolved) {
+  return resolved["output"]["snapshot_interval"].is_number() &&
+         (has_format(resolved, "vtk") || has_format(resolved, "hdf5"));
 }
 
 void SnapshotOutput::remove_stale(const std::filesystem::path& out_dir) {
@@ -83,17 +90,23 @@ void SnapshotOutput::remove_stale(const std::filesystem::path& out_dir) {
   std::vector<fs::path> stale;
   for (const auto& entry : fs::directory_iterator(out_dir)) {
     const std::string name = entry.path().filename().string();
-    if (name == "particles.pvd" || name == "gas.pvd" || numbered(name, "particles_", ".vtp") ||
+    if (name == "particles.pvd" || name == "gas.pvd" || name == "snapshots.h5" || numbered(name, "particles_", ".vtp") ||
         numbered(name, "gas_", ".vtr"))
       stale.push_back(entry.path());
   }
   for (const auto& path : stale) fs::remove(path);
 }
 
-SnapshotOutput::SnapshotOutput(const std::filesystem::path& out_dir, double interval, double dt, Source source)
-    : source_(source), schedule_(interval, dt) {
-  if (source_.particles != nullptr) particles_.emplace(out_dir, "particles", "vtp");
-  if (source_.grid != nullptr && source_.fields != nullptr) gas_.emplace(out_dir, "gas", "vtr");
+SnapshotOutput::SnapshotOutput(const std::filesystem::path& out_dir, const nlohmann::json& resolved, double dt,
+                               Source source)
+    : source_(source), schedule_(resolved["output"]["snapshot_interval"].get<double>(), dt) {
+  const bool gas = source_.grid != nullptr && source_.fields != nullptr;
+  if (has_format(resolved, "vtk")) {
+    if (source_.particles != nullptr) particles_.emplace(out_dir, "particles", "vtp");
+    if (gas) gas_.emplace(out_dir, "gas", "vtr");
+  }
+  if (has_format(resolved, "hdf5"))
+    hdf5_.emplace(out_dir / "snapshots.h5", source_.particles, gas ? source_.grid : nullptr);
 }
 
 void SnapshotOutput::at_step_end(double t) {
@@ -107,12 +120,18 @@ void SnapshotOutput::at_end(double t) {
 void SnapshotOutput::write(double t) {
   if (particles_) particles_->write(t, io::particles_vtp(*source_.particles));
   if (gas_) gas_->write(t, io::gas_vtr(*source_.grid, *source_.fields, source_.outlet_pressure));
+  if (hdf5_) hdf5_->write(t, source_.particles, source_.fields, source_.outlet_pressure);
   ++written_;
   schedule_.wrote(t);
 }
 
 std::string SnapshotOutput::saved_text() const {
-  const std::string files = particles_ && gas_ ? "particles.pvd and gas.pvd" : particles_ ? "particles.pvd" : "gas.pvd";
+  std::vector<std::string> names;
+  if (particles_) names.push_back("particles.pvd");
+  if (gas_) names.push_back("gas.pvd");
+  if (hdf5_) names.push_back("snapshots.h5");
+  std::string files;
+  for (size_t k = 0; k < names.size(); ++k) files += (k == 0 ? "" : k + 1 < names.size() ? ", " : " and ") + names[k];
   return files + " (" + std::to_string(written_) + (written_ == 1 ? " snapshot" : " snapshots") + ", t = 0 to " +
          number_text(schedule_.last_time()) + " s)";
 }

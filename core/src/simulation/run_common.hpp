@@ -18,6 +18,7 @@
 #include "hsdpm/gas/grid.hpp"
 #include "hsdpm/gas/probes.hpp"
 #include "hsdpm/io/csv_writer.hpp"
+#include "hsdpm/io/hdf5_snapshots.hpp"
 #include "hsdpm/io/output_schedule.hpp"
 #include "hsdpm/io/vtk.hpp"
 #include "hsdpm/particles/particles.hpp"
@@ -77,9 +78,10 @@ class EnergyOutput {
   io::OutputSchedule schedule_;
 };
 
-// The ParaView snapshots of a run (io/vtk.hpp) when output.formats has "vtk" and
-// output.snapshot_interval is a number, at the times of io::OutputSchedule. Each snapshot writes the particles (particles.pvd) if the run has them and the gas (gas.pvd) if
-// it has one.
+// The snapshots of a run when output.snapshot_interval is a number, at the times of
+// io::OutputSchedule: ParaView files (io/vtk.hpp) when output.formats has "vtk", snapshots.h5
+// (io/hdf5_snapshots.hpp) when it has "hdf5". Each snapshot holds the particles if the run has them
+// and the gas if it has one.
 class SnapshotOutput {
  public:
   struct Source {
@@ -90,22 +92,24 @@ class SnapshotOutput {
   };
   // Whether the resolved case asks for snapshots.
   static bool wanted(const nlohmann::json& resolved);
-  // Removes the snapshot files and collections a previous run left in out_dir (a new run must not
-  // be listed beside an old one's files).
+  // Removes the snapshot files, collections and snapshots.h5 a previous run left in out_dir (a new
+  // run must not be listed beside an old one's files).
   static void remove_stale(const std::filesystem::path& out_dir);
 
-  SnapshotOutput(const std::filesystem::path& out_dir, double interval, double dt, Source source);
+  // The formats of output.formats in `resolved`.
+  SnapshotOutput(const std::filesystem::path& out_dir, const nlohmann::json& resolved, double dt, Source source);
   // The snapshot due at the end of a step at t, if any.
   void at_step_end(double t);
   // The last snapshot when the run stops between two multiples of the interval.
   void at_end(double t);
-  // "particles.pvd and gas.pvd (4 snapshots, t = 0 to 0.15 s)" for messages.
+  // "particles.pvd, gas.pvd and snapshots.h5 (4 snapshots, t = 0 to 0.15 s)" for messages.
   std::string saved_text() const;
 
  private:
   void write(double t);
   Source source_;
   std::optional<io::VtkSeries> particles_, gas_;
+  std::optional<io::Hdf5Snapshots> hdf5_;
   io::OutputSchedule schedule_;
   size_t written_ = 0;
 };

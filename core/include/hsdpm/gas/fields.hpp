@@ -70,4 +70,13 @@ void set_hydrostatic_at_rest(const GasGrid& grid, const GasProperties& props, Ga
 void set_void_fraction(const GasGrid& grid, GasFields& fields, double eps);
 void set_void_fraction(const GasGrid& grid, GasFields& fields, const std::vector<double>& eps);
 
+// The interior cells' values as the outputs report them (snapshots, io/vtk.hpp and
+// io/hdf5_snapshots.hpp), one per cell in row order (x fastest, the bottom row first): the void
+// fraction, the gauge pressure p - outlet_pressure [Pa], the gas density, and the interstitial gas
+// velocity at the centre, each component the mean of the cell's two faces [m/s].
+struct CellValues {
+  std::vector<double> void_fraction, pressure, density, velocity_x, velocity_y;
+};
+CellValues interior_cell_values(const GasGrid& grid, const GasFields& fields, double outlet_pressure);
+
 }  // namespace hsdpm::gas
