@@ -14,6 +14,7 @@
 #include "hsdpm/gas/grid.hpp"
 #include "hsdpm/io/hdf5_snapshots.hpp"
 #include "hsdpm/particles/particles.hpp"
+#include "io_test_particles.hpp"
 
 namespace fs = std::filesystem;
 
@@ -60,16 +61,7 @@ class Hdf5Snapshots : public ::testing::Test {
 }  // namespace
 
 TEST_F(Hdf5Snapshots, ParticlesAndGasAlongTheSnapshotAxis) {
-  hsdpm::Particles p;
-  p.resize(3);
-  for (size_t i = 0; i < 3; ++i) {
-    p.set_size(i, 0.001 * static_cast<double>(i + 1), 2500.0);
-    p.r[0][i] = 0.1 * static_cast<double>(i);
-    p.r[1][i] = 0.2;
-    p.v[0][i] = 1.0;
-    p.v[1][i] = -static_cast<double>(i);
-    p.w[0][i] = 3.0;
-  }
+  hsdpm::Particles p = three_particles();
   const hsdpm::gas::GasGrid grid(3, 2, 0.3, 0.4, 0.01);
   hsdpm::gas::GasFields f(grid);
   for (int j = -1; j <= 2; ++j)

@@ -21,6 +21,7 @@
 #include "hsdpm/gas/grid.hpp"
 #include "hsdpm/io/vtk.hpp"
 #include "hsdpm/particles/particles.hpp"
+#include "io_test_particles.hpp"
 
 namespace fs = std::filesystem;
 
@@ -74,16 +75,7 @@ std::string slurp(const fs::path& path) {
 }  // namespace
 
 TEST(Vtk, ParticlesHoldTheirCentresSizesAndVelocities) {
-  hsdpm::Particles p;
-  p.resize(3);
-  for (size_t i = 0; i < 3; ++i) {
-    p.set_size(i, 0.001 * static_cast<double>(i + 1), 2500.0);
-    p.r[0][i] = 0.1 + 0.01 * static_cast<double>(i);
-    p.r[1][i] = 0.2 - 0.02 * static_cast<double>(i);
-    p.v[0][i] = -1.0 * static_cast<double>(i);
-    p.v[1][i] = 0.5;
-    p.w[0][i] = 10.0 * static_cast<double>(i);
-  }
+  const hsdpm::Particles p = three_particles();
   const std::string file = hsdpm::io::particles_vtp(p);
   EXPECT_EQ(file.rfind("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" "
                        "header_type=\"UInt64\">",
