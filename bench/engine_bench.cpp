@@ -4,8 +4,8 @@
 // (dt = 1e-4 s). Figures, not pass/fail: record them in docs/performance.md.
 //   build/release/bin/bench_engine [--benchmark_filter=...]
 // HSDPM_BENCH_COLLISIONS_PER_PARTICLE (a positive number) times that many collisions per particle
-// in the dense-disk cases instead of 20 (which also asks for at least 2e5 in all), for runs under valgrind
-// (bench/instructions_per_collision.py); unset, nothing changes.
+// in the dense-disk cases instead of the default (20 per particle, at least 2e5 in all), for runs
+// under valgrind (bench/instructions_per_collision.py); unset, nothing changes.
 #include <benchmark/benchmark.h>
 
 #include <chrono>

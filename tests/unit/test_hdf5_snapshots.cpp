@@ -73,10 +73,12 @@ TEST_F(Hdf5Snapshots, ParticlesAndGasAlongTheSnapshotAxis) {
   const fs::path file = dir_ / "snapshots.h5";
   {
     hsdpm::io::Hdf5Snapshots h5(file, &p, &grid);
-    h5.write(0.0, &p, &f, 1e5);
+    const hsdpm::gas::CellValues first = hsdpm::gas::interior_cell_values(grid, f, 1e5);
+    h5.write(0.0, &p, &first);
     for (size_t i = 0; i < 3; ++i) p.r[0][i] += 0.5;
     f.eps[grid.c(2, 1)] = 0.25;
-    h5.write(0.05, &p, &f, 1e5);
+    const hsdpm::gas::CellValues second = hsdpm::gas::interior_cell_values(grid, f, 1e5);
+    h5.write(0.05, &p, &second);
     EXPECT_EQ(h5.size(), 2u);
   }
   const Dataset time = read(file, "time");
@@ -107,7 +109,7 @@ TEST_F(Hdf5Snapshots, AGranularRunHasNoGasGroup) {
   const fs::path file = dir_ / "snapshots.h5";
   {
     hsdpm::io::Hdf5Snapshots h5(file, &p, nullptr);
-    h5.write(0.0, &p, nullptr, 0.0);
+    h5.write(0.0, &p, nullptr);
   }
   EXPECT_EQ(read(file, "particles/y").shape, (std::vector<hsize_t>{1, 2}));
   const hid_t f = H5Fopen(file.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);

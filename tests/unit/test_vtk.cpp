@@ -118,7 +118,7 @@ TEST(Vtk, GasCellsInVtkOrderWithGaugePressureAndCentredVelocity) {
     for (int i = 0; i <= 3; ++i) f.u[grid.fx(i, j)] = static_cast<double>(i);  // u = i on the west face of cell i
   for (int j = 0; j <= 2; ++j)
     for (int i = -1; i <= 3; ++i) f.v[grid.fy(i, j)] = 2.0 * j;  // v = 2 j on the south face of row j
-  const std::string file = hsdpm::io::gas_vtr(grid, f, p_out);
+  const std::string file = hsdpm::io::gas_vtr(grid, hsdpm::gas::interior_cell_values(grid, f, p_out));
   EXPECT_NE(file.find("<RectilinearGrid WholeExtent=\"0 3 0 2 0 0\">"), std::string::npos);
   const auto arrays = read_arrays(file);
   const auto eps = arrays.at("void_fraction").as<double>();

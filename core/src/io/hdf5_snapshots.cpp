@@ -95,12 +95,11 @@ Hdf5Snapshots::Hdf5Snapshots(const std::filesystem::path& file, const Particles*
   if (id_ < 0) fail(file, "create the file");
   create_series(file_, id_, "time", {0}, 256);
   if (particles != nullptr) {
-    has_particles_ = true;
     particles_ = particles->size();
     Handle group(H5Gcreate2(id_, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
     if (!group.ok()) fail(file_, "create /particles");
     write_fixed(file_, group.get(), "diameter", particles->d);
-    for (const char* name : {"x", "y", "vx", "vy", "omega"}) create_series(file_, group.get(), name, {0, particles_});
+    for (const char* name : {"x", "y", "vx", "vy", "omega"}) create_series(file_, group.get(), name, {0, *particles_});
   }
   if (grid != nullptr) {
     Handle group(H5Gcreate2(id_, "gas", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
@@ -120,11 +119,11 @@ Hdf5Snapshots::~Hdf5Snapshots() {
   if (id_ >= 0) H5Fclose(id_);
 }
 
-void Hdf5Snapshots::write(double t, const Particles* particles, const gas::GasFields* fields, double outlet_pressure) {
+void Hdf5Snapshots::write(double t, const Particles* particles, const gas::CellValues* cells) {
   const hsize_t k = snapshots_;
   append(file_, id_, "time", k, &t);
-  if (has_particles_) {
-    if (particles == nullptr || particles->size() != particles_)
+  if (particles_) {
+    if (particles == nullptr || particles->size() != *particles_)
       throw RunError("cannot write " + file_.string() + ": the number of particles changed during the run");
     Handle group(H5Gopen2(id_, "particles", H5P_DEFAULT), H5Gclose);
     if (!group.ok()) fail(file_, "open /particles");
@@ -134,15 +133,14 @@ void Hdf5Snapshots::write(double t, const Particles* particles, const gas::GasFi
     append(file_, group.get(), "vy", k, particles->v[1].data());
     append(file_, group.get(), "omega", k, particles->w[0].data());
   }
-  if (grid_ != nullptr && fields != nullptr) {
-    const gas::CellValues cells = gas::interior_cell_values(*grid_, *fields, outlet_pressure);
+  if (grid_ != nullptr && cells != nullptr) {
     Handle group(H5Gopen2(id_, "gas", H5P_DEFAULT), H5Gclose);
     if (!group.ok()) fail(file_, "open /gas");
-    append(file_, group.get(), "void_fraction", k, cells.void_fraction.data());
-    append(file_, group.get(), "pressure", k, cells.pressure.data());
-    append(file_, group.get(), "gas_density", k, cells.density.data());
-    append(file_, group.get(), "gas_velocity_x", k, cells.velocity_x.data());
-    append(file_, group.get(), "gas_velocity_y", k, cells.velocity_y.data());
+    append(file_, group.get(), "void_fraction", k, cells->void_fraction.data());
+    append(file_, group.get(), "pressure", k, cells->pressure.data());
+    append(file_, group.get(), "gas_density", k, cells->density.data());
+    append(file_, group.get(), "gas_velocity_x", k, cells->velocity_x.data());
+    append(file_, group.get(), "gas_velocity_y", k, cells->velocity_y.data());
   }
   if (H5Fflush(id_, H5F_SCOPE_GLOBAL) < 0) fail(file_, "flush the file");
   ++snapshots_;

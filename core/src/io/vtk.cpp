@@ -2,7 +2,6 @@
 #include "hsdpm/io/vtk.hpp"
 
 #include <cstdio>
-#include <cstring>
 #include <sstream>
 
 #include "hsdpm/io/atomic_file.hpp"
@@ -83,9 +82,9 @@ std::string particles_vtp(const Particles& p) {
   return xml + data.tail();
 }
 
-std::string gas_vtr(const gas::GasGrid& grid, const gas::GasFields& fields, double outlet_pressure) {
+std::string gas_vtr(const gas::GasGrid& grid, const gas::CellValues& cells) {
   const int nx = static_cast<int>(grid.nx()), ny = static_cast<int>(grid.ny());
-  const gas::CellValues cells = gas::interior_cell_values(grid, fields, outlet_pressure);  // VTK's order
+  // The cells are in VTK's order already (x fastest).
   std::vector<double> velocity(3 * cells.velocity_x.size(), 0.0);
   for (size_t k = 0; k < cells.velocity_x.size(); ++k) {
     velocity[3 * k] = cells.velocity_x[k];

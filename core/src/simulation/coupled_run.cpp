@@ -165,7 +165,7 @@ class RunWriters final : public StepOutputs {
       source.outlet_pressure = system.gas_properties().outlet_pressure;
       snapshots_.emplace(out_dir, resolved, dt, source);
     }
-    if (detail::writes_csv(resolved)) open_csv(resolved, out_dir, dt);
+    if (detail::has_format(resolved, "csv")) open_csv(resolved, out_dir, dt);
     at_step_end(0.0);
   }
   void at_step_end(double t) override {

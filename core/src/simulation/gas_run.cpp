@@ -33,7 +33,6 @@ using detail::number_text;
 using detail::probe_values;
 using detail::seconds_since;
 using detail::write_summary;
-using detail::writes_csv;
 
 bool all_finite(const std::vector<double>& a, size_t* where) {
   for (size_t k = 0; k < a.size(); ++k) {
@@ -181,7 +180,7 @@ RunOutcome run_gas(const config::LoadedCase& loaded, plugin::Registry& registry,
   if (options.progress) progress.emplace(io::Progress::on_stderr(end));
   const auto values = [&] { return probe_values(grid, fields, probes, props.outlet_pressure); };
   try {
-    if (writes_csv(resolved) && !probes.empty()) {
+    if (detail::has_format(resolved, "csv") && !probes.empty()) {
       std::vector<std::string> names;
       for (const auto& p : probes) names.push_back(p.name);
       probe_csv.emplace(options.out_dir / "probes.csv", names, resolved["output"]["probe_interval"].get<double>(), dt);

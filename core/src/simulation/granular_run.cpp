@@ -37,7 +37,6 @@ using detail::make_closure;
 using detail::SnapshotOutput;
 using detail::seconds_since;
 using detail::write_summary;
-using detail::writes_csv;
 using Vec = std::array<double, kDim>;
 
 // The closures of a granular run.
@@ -187,7 +186,7 @@ RunOutcome run_granular(const config::LoadedCase& loaded, plugin::Registry& regi
   std::optional<io::Progress> progress;
   if (options.progress) progress.emplace(io::Progress::on_stderr(settings.end));
   try {
-    if (writes_csv(resolved))
+    if (detail::has_format(resolved, "csv"))
       outputs.energy.emplace(options.out_dir / "energy.csv", resolved["output"]["energy_interval"].get<double>(),
                              settings.dt);
     if (SnapshotOutput::wanted(resolved)) {

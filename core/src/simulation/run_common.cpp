@@ -27,15 +27,20 @@ std::string saved_series(const std::string& name, double last_time) {
   return name + " (t = 0 to " + number_text(last_time) + " s)";
 }
 
-std::string saved_text(const std::vector<std::string>& files) {
+std::string joined(const std::vector<std::string>& items) {
   std::string text;
-  for (size_t k = 0; k < files.size(); ++k) text += files[k] + (k + 1 < files.size() ? ", " : " and ");
-  return text + "summary.json";
+  for (size_t k = 0; k < items.size(); ++k) text += (k == 0 ? "" : k + 1 < items.size() ? ", " : " and ") + items[k];
+  return text;
 }
 
-bool writes_csv(const nlohmann::json& resolved) {
+std::string saved_text(std::vector<std::string> files) {
+  files.push_back("summary.json");
+  return joined(files);
+}
+
+bool has_format(const nlohmann::json& resolved, const char* format) {
   for (const auto& f : resolved["output"]["formats"])
-    if (f == "csv") return true;
+    if (f == format) return true;
   return false;
 }
 
@@ -62,11 +67,10 @@ void EnergyOutput::write(double t, const Particles& p, const EngineCounters& c) 
 
 namespace {
 
-bool has_format(const nlohmann::json& resolved, const char* format) {
-  for (const auto& f : resolved["output"]["formats"])
-    if (f == format) return true;
-  return false;
-}
+// The snapshot files' names (docs/running.md), for writing them and for removing a previous run's.
+const char* const kParticleSeries = "particles";
+const char* const kGasSeries = "gas";
+const char* const kHdf5File = "snapshots.h5";
 
 }  // namespace
 
@@ -90,8 +94,9 @@ void SnapshotOutput::remove_stale(const std::filesystem::path& out_dir) {
   std::vector<fs::path> stale;
   for (const auto& entry : fs::directory_iterator(out_dir)) {
     const std::string name = entry.path().filename().string();
-    if (name == "particles.pvd" || name == "gas.pvd" || name == "snapshots.h5" || numbered(name, "particles_", ".vtp") ||
-        numbered(name, "gas_", ".vtr"))
+    const std::string particles = kParticleSeries, gas = kGasSeries;
+    if (name == particles + ".pvd" || name == gas + ".pvd" || name == kHdf5File ||
+        numbered(name, particles + "_", ".vtp") || numbered(name, gas + "_", ".vtr"))
       stale.push_back(entry.path());
   }
   for (const auto& path : stale) fs::remove(path);
@@ -102,11 +107,10 @@ SnapshotOutput::SnapshotOutput(const std::filesystem::path& out_dir, const nlohm
     : source_(source), schedule_(resolved["output"]["snapshot_interval"].get<double>(), dt) {
   const bool gas = source_.grid != nullptr && source_.fields != nullptr;
   if (has_format(resolved, "vtk")) {
-    if (source_.particles != nullptr) particles_.emplace(out_dir, "particles", "vtp");
-    if (gas) gas_.emplace(out_dir, "gas", "vtr");
+    if (source_.particles != nullptr) particles_.emplace(out_dir, kParticleSeries, "vtp");
+    if (gas) gas_.emplace(out_dir, kGasSeries, "vtr");
   }
-  if (has_format(resolved, "hdf5"))
-    hdf5_.emplace(out_dir / "snapshots.h5", source_.particles, gas ? source_.grid : nullptr);
+  if (has_format(resolved, "hdf5")) hdf5_.emplace(out_dir / kHdf5File, source_.particles, gas ? source_.grid : nullptr);
 }
 
 void SnapshotOutput::at_step_end(double t) {
@@ -119,20 +123,22 @@ void SnapshotOutput::at_end(double t) {
 
 void SnapshotOutput::write(double t) {
   if (particles_) particles_->write(t, io::particles_vtp(*source_.particles));
-  if (gas_) gas_->write(t, io::gas_vtr(*source_.grid, *source_.fields, source_.outlet_pressure));
-  if (hdf5_) hdf5_->write(t, source_.particles, source_.fields, source_.outlet_pressure);
+  // The gas cells' values once for both formats.
+  std::optional<gas::CellValues> cells;
+  if ((gas_ || hdf5_) && source_.grid != nullptr && source_.fields != nullptr)
+    cells = gas::interior_cell_values(*source_.grid, *source_.fields, source_.outlet_pressure);
+  if (gas_) gas_->write(t, io::gas_vtr(*source_.grid, *cells));
+  if (hdf5_) hdf5_->write(t, source_.particles, cells ? &*cells : nullptr);
   ++written_;
   schedule_.wrote(t);
 }
 
 std::string SnapshotOutput::saved_text() const {
   std::vector<std::string> names;
-  if (particles_) names.push_back("particles.pvd");
-  if (gas_) names.push_back("gas.pvd");
-  if (hdf5_) names.push_back("snapshots.h5");
-  std::string files;
-  for (size_t k = 0; k < names.size(); ++k) files += (k == 0 ? "" : k + 1 < names.size() ? ", " : " and ") + names[k];
-  return files + " (" + std::to_string(written_) + (written_ == 1 ? " snapshot" : " snapshots") + ", t = 0 to " +
+  if (particles_) names.push_back(std::string(kParticleSeries) + ".pvd");
+  if (gas_) names.push_back(std::string(kGasSeries) + ".pvd");
+  if (hdf5_) names.push_back(kHdf5File);
+  return joined(names) + " (" + std::to_string(written_) + (written_ == 1 ? " snapshot" : " snapshots") + ", t = 0 to " +
          number_text(schedule_.last_time()) + " s)";
 }
 

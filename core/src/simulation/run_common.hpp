@@ -36,13 +36,15 @@ inline double seconds_since(Clock::time_point start) {
 // "%.6g" for messages.
 std::string number_text(double x);
 
+// "a", "a and b", "a, b and c".
+std::string joined(const std::vector<std::string>& items);
 // "NAME (t = 0 to T s)", and the files a run saved followed by summary.json ("a, b and
 // summary.json"), for the messages of a run that stopped.
 std::string saved_series(const std::string& name, double last_time);
-std::string saved_text(const std::vector<std::string>& files);
+std::string saved_text(std::vector<std::string> files);
 
-// Whether output.formats has "csv".
-bool writes_csv(const nlohmann::json& resolved);
+// Whether output.formats has `format` ("csv", "vtk", "hdf5").
+bool has_format(const nlohmann::json& resolved, const char* format);
 
 // summary.json, written atomically.
 void write_summary(const std::filesystem::path& out_dir, const nlohmann::json& summary);

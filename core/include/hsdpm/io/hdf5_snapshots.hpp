@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 
 #include "hsdpm/gas/fields.hpp"
 #include "hsdpm/gas/grid.hpp"
@@ -35,17 +36,17 @@ class Hdf5Snapshots {
   Hdf5Snapshots(const Hdf5Snapshots&) = delete;
   Hdf5Snapshots& operator=(const Hdf5Snapshots&) = delete;
 
-  // Appends the snapshot of time t [s]: the particles and the gas fields given at construction
-  // (fields: null for a run without gas). Throws RunError naming the file on failure.
-  void write(double t, const Particles* particles, const gas::GasFields* fields, double outlet_pressure);
+  // Appends the snapshot of time t [s]: the particles and the gas cells' values
+  // (gas::interior_cell_values; null for a run without gas). Throws RunError naming the file on
+  // failure.
+  void write(double t, const Particles* particles, const gas::CellValues* cells);
   uint64_t size() const { return snapshots_; }
 
  private:
   std::filesystem::path file_;
   int64_t id_ = -1;  // the HDF5 file (hid_t)
   const gas::GasGrid* grid_ = nullptr;
-  uint64_t particles_ = 0;
-  bool has_particles_ = false;
+  std::optional<uint64_t> particles_;  // how many, when the file has a particle group
   uint64_t snapshots_ = 0;
 };
 

@@ -27,10 +27,10 @@ namespace hsdpm::io {
 std::string particles_vtp(const Particles& particles);
 
 // The gas as VTK XML RectilinearGrid over the interior cells (the cell faces as coordinates,
-// z = 0), with per cell `void_fraction` [1], `pressure` (gauge, relative to `outlet_pressure`, as
-// the probes report it) [Pa], `gas_density` [kg/m^3] and `gas_velocity` (interstitial, the mean of
-// the cell's two faces in each direction, 3 components, z = 0) [m/s].
-std::string gas_vtr(const gas::GasGrid& grid, const gas::GasFields& fields, double outlet_pressure);
+// z = 0), with per cell the values of gas::interior_cell_values: `void_fraction` [1], `pressure`
+// (gauge, as the probes report it) [Pa], `gas_density` [kg/m^3] and `gas_velocity` (3 components,
+// z = 0) [m/s].
+std::string gas_vtr(const gas::GasGrid& grid, const gas::CellValues& cells);
 
 // One series of snapshots in a run directory: NAME_000000.EXT, NAME_000001.EXT, ... and NAME.pvd.
 class VtkSeries {
