@@ -327,3 +327,15 @@ TEST_F(RunTest, Hdf5SnapshotsAtTheSameTimes) {
   ASSERT_EQ(listed.size(), 4u);
   for (size_t k = 0; k < 4; ++k) EXPECT_EQ(times[k], listed[k].first) << k;
 }
+
+// A new run into the folder of one that wrote snapshots.h5 removes it, when the new one writes none.
+TEST_F(RunTest, ANewRunRemovesAnOldSnapshotsFile) {
+  const fs::path out_dir = dir_ / "out";
+  json c = small_case(0.005);
+  c["output"]["formats"] = {"csv", "hdf5"};
+  ASSERT_EQ(hsdpm("run '" + write_case(c).string() + "' --out '" + out_dir.string() + "'"), 0) << err();
+  ASSERT_TRUE(fs::exists(out_dir / "snapshots.h5"));
+  c["output"]["formats"] = {"csv"};
+  ASSERT_EQ(hsdpm("run '" + write_case(c).string() + "' --out '" + out_dir.string() + "' --overwrite"), 0) << err();
+  EXPECT_FALSE(fs::exists(out_dir / "snapshots.h5")) << "the first run's snapshots.h5 is gone";
+}
