@@ -281,10 +281,10 @@ const char* const kCaseSchema = R"json(
         "probe_interval": {"type": "number", "exclusiveMinimum": 0, "default": 0.001, "x-units": "s", "description": "Interval between rows of probes.csv."},
         "energy_interval": {"type": "number", "exclusiveMinimum": 0, "default": 0.01, "x-units": "s", "description": "Interval between rows of energy.csv."},
         "snapshot_interval": {"type": ["number", "null"], "exclusiveMinimum": 0, "default": 0.05, "x-units": "s", "description": "Interval between snapshots (VTK files, snapshots.h5); null: none."},
-        "checkpoint_interval": {"type": ["number", "null"], "exclusiveMinimum": 0, "default": null, "x-units": "s", "description": "Interval between checkpoints (checkpoint.h5, overwritten); null: only at the end of a run or when it is interrupted."},
+        "checkpoint_interval": {"type": ["number", "null"], "exclusiveMinimum": 0, "default": null, "x-units": "s", "description": "Interval between checkpoints (checkpoint.h5). Checkpoints are not implemented yet: a number only makes the run print a warning."},
         "formats": {
           "type": "array", "items": {"type": "string", "enum": ["csv", "vtk", "hdf5"]}, "default": ["csv", "vtk"],
-          "description": "Output formats: \"csv\" (probes.csv, energy.csv), \"vtk\" (ParaView snapshots), \"hdf5\" (snapshots.h5, checkpoint.h5)."
+          "description": "Output formats: \"csv\" (probes.csv, energy.csv), \"vtk\" (ParaView snapshots), \"hdf5\" (snapshots.h5)."
         }
       }
     },
