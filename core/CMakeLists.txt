@@ -29,19 +29,19 @@ add_library(hsdpm_core STATIC
   src/plugin/conformance.cpp
   src/plugin/host_services.cpp
   src/plugin/sha256.cpp
-  src/config/schema.cpp
+  src/schema/schema.cpp
   src/config/json_file.cpp
   src/config/case_schema.cpp
   src/config/case.cpp
   src/config/overrides.cpp
-  src/config/suggest.cpp
+  src/schema/suggest.cpp
   src/config/docs.cpp
   src/particles/particles.cpp
   src/particles/placement.cpp
   src/io/atomic_file.cpp
   src/io/csv_writer.cpp
   src/io/progress.cpp
-  src/simulation/interrupt.cpp
+  src/control/interrupt.cpp
   src/simulation/granular_run.cpp
   src/collisions/engine.cpp
   src/gas/grid.cpp

@@ -18,7 +18,7 @@
 #include "hsdpm/abi/hsdpm_abi.h"
 #include "hsdpm/analysis/run_analysis.hpp"
 #include "hsdpm/config/case.hpp"
-#include "hsdpm/config/suggest.hpp"
+#include "hsdpm/schema/suggest.hpp"
 #include "hsdpm/error.hpp"
 #include "hsdpm/io/atomic_file.hpp"
 #include "hsdpm/io/checkpoint.hpp"
@@ -27,7 +27,7 @@
 #include "hsdpm/simulation/gas_run.hpp"
 #include "hsdpm/simulation/granular_run.hpp"
 #include "hsdpm/text.hpp"
-#include "hsdpm/simulation/interrupt.hpp"
+#include "hsdpm/control/interrupt.hpp"
 #include "hsdpm/simulation/resume.hpp"
 #include "hsdpm/version.h"
 #include "commands.hpp"
@@ -166,7 +166,7 @@ int cmd_describe(const std::string& what) {
     std::string message = "hsdpm plugins describe: no plugin named '" + what + "'";
     std::vector<std::string> names;
     for (const auto& e : registry.models()) names.emplace_back(e.model->name);
-    const std::string near = hsdpm::config::closest(what, names);
+    const std::string near = hsdpm::schema::closest(what, names);
     if (!near.empty()) message += " (did you mean '" + near + "'?)";
     std::cerr << message << "\navailable:";
     for (const auto& q : all) std::cerr << " " << q;
@@ -290,7 +290,7 @@ int hsdpm::app::cmd_run(const RunArgs& opt) {
   const json& s = outcome.summary;
   const std::string where = out_dir.string();
   if (outcome.status == "interrupted" && s.contains("settle") && !s["settle"]["completed"].get<bool>()) {
-    std::cerr << "hsdpm run: interrupted by " << hsdpm::simulation::InterruptGuard::signal_name(outcome.signal)
+    std::cerr << "hsdpm run: interrupted by " << hsdpm::control::InterruptGuard::signal_name(outcome.signal)
               << " while settling (initialization.settle), at t = "
               << number_text(s["settle"]["simulated_time"].get<double>()) << " of "
               << number_text(s["settle"]["duration"].get<double>())
@@ -299,7 +299,7 @@ int hsdpm::app::cmd_run(const RunArgs& opt) {
     return kExitRunFailure;
   }
   if (outcome.status == "interrupted") {
-    std::cerr << "hsdpm run: interrupted by " << hsdpm::simulation::InterruptGuard::signal_name(outcome.signal)
+    std::cerr << "hsdpm run: interrupted by " << hsdpm::control::InterruptGuard::signal_name(outcome.signal)
               << " at t = " << number_text(s["simulated_time"].get<double>()) << " of "
               << number_text(s["end_time"].get<double>()) << " s (" << s["steps"].get<uint64_t>()
               << " steps); saved case.resolved.json, "

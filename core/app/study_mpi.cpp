@@ -14,7 +14,7 @@
 #include <thread>
 
 #include "hsdpm/error.hpp"
-#include "hsdpm/simulation/interrupt.hpp"
+#include "hsdpm/control/interrupt.hpp"
 
 #ifdef HSDPM_HAVE_MPI
 #include <mpi.h>
@@ -104,7 +104,7 @@ int run_all_mpi(const study::Study& s, const std::filesystem::path& /*out*/, con
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
-  const simulation::InterruptGuard interrupts;
+  const control::InterruptGuard interrupts;
 
   // Rank 0 checks the study first; the others wait for its word.
   int prepared = 0;
@@ -141,7 +141,7 @@ int run_all_mpi(const study::Study& s, const std::filesystem::path& /*out*/, con
                      study::eta_seconds(finished_seconds, finished, todo.size(), static_cast<unsigned>(size)));
   };
   while (true) {
-    interrupted = interrupted || simulation::InterruptGuard::requested();
+    interrupted = interrupted || control::InterruptGuard::requested();
     bool busy = false;
     if (!interrupted && processes.running() == 0 && next < todo.size()) processes.start(todo[next++]);
     for (const auto& [index, result] : processes.poll()) {

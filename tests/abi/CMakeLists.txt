@@ -52,3 +52,7 @@ target_link_libraries(hsdpm_layering_sdk_header_from_c_plugin PRIVATE hsdpm::abi
 add_test(NAME abi.layering
          COMMAND "${CMAKE_COMMAND}" -DBUILD_DIR=${PROJECT_BINARY_DIR} -P "${CMAKE_CURRENT_SOURCE_DIR}/layering/check.cmake")
 set_tests_properties(abi.layering PROPERTIES LABELS "abi" TIMEOUT 300)
+# Inside the core, the parts include only the parts of lower layers (docs/architecture.md).
+add_test(NAME core.layering
+         COMMAND "${CMAKE_COMMAND}" -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P "${CMAKE_CURRENT_SOURCE_DIR}/layering/core_modules.cmake")
+set_tests_properties(core.layering PROPERTIES LABELS "abi" TIMEOUT 60)

@@ -19,12 +19,12 @@
 #include <string>
 #include <vector>
 
-#include "hsdpm/config/schema.hpp"
+#include "hsdpm/schema/schema.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using hsdpm::config::json;
+using json = nlohmann::json;
 
 struct FileTally {
   int groups_run = 0;
@@ -47,7 +47,7 @@ TEST(SchemaSuite, SupportedKeywordsPassTheDraft7Cases) {
     for (const auto& group : groups) {
       const json& schema = group["schema"];
       try {
-        hsdpm::config::check_schema_subset(schema);
+        hsdpm::schema::check_schema_subset(schema);
       } catch (const std::invalid_argument&) {
         ++t.groups_skipped;
         continue;
@@ -56,7 +56,7 @@ TEST(SchemaSuite, SupportedKeywordsPassTheDraft7Cases) {
       for (const auto& c : group["tests"]) {
         ++t.cases_run;
         json data = c["data"];
-        const auto issues = hsdpm::config::validate_all(schema, data, "");
+        const auto issues = hsdpm::schema::validate_all(schema, data, "");
         const bool valid = issues.empty();
         if (valid != c["valid"].get<bool>()) {
           failures.push_back(file + ": " + group["description"].get<std::string>() + ": " +
@@ -80,7 +80,7 @@ TEST(SchemaSuite, SupportedKeywordsPassTheDraft7Cases) {
   std::printf("total: %d groups (%d cases) run, %d groups skipped\n", run, cases, skipped);
 
   for (const auto& f : failures) ADD_FAILURE() << f;
-  // Each keyword the validator implements (hsdpm/config/schema.hpp) has cases of its own that run;
+  // Each keyword the validator implements (hsdpm/schema/schema.hpp) has cases of its own that run;
   // except "default", an annotation in JSON Schema: both of the suite's groups give an invalid
   // default, which the subset refuses (hsdpm fills defaults in, so they must validate).
   for (const char* keyword : {"type", "enum", "minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum", "items",

@@ -12,13 +12,13 @@
 #include <vector>
 
 #include "hsdpm/config/case.hpp"
-#include "hsdpm/config/schema.hpp"
+#include "hsdpm/schema/schema.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using hsdpm::InputError;
-using hsdpm::config::ClosureResolver;
+using hsdpm::schema::ClosureResolver;
 using hsdpm::config::json;
 using hsdpm::config::LoadedCase;
 
@@ -51,7 +51,7 @@ struct FakeResolver {
       const json& of_kind = fake_models().at(kind);
       const std::string name = slot["plugin"].get<std::string>();
       if (!of_kind.contains(name)) throw InputError(path + ".plugin: no " + kind + " model '" + name + "'");
-      hsdpm::config::validate(of_kind[name], slot["params"], path + ".params");
+      hsdpm::schema::validate(of_kind[name], slot["params"], path + ".params");
     };
   }
 };
@@ -90,7 +90,7 @@ std::string error_of(json doc) {
 }
 
 TEST(CaseSchema, IsAValidSchemaOfTheSupportedSubset) {
-  EXPECT_NO_THROW(hsdpm::config::check_schema(hsdpm::config::case_schema()));
+  EXPECT_NO_THROW(hsdpm::schema::check_schema(hsdpm::config::case_schema()));
 }
 
 TEST(CaseSchema, EveryKeyHasADescription) {
@@ -527,7 +527,7 @@ TEST(BuiltInPlugins, ParameterSchemasUseTheSupportedSubset) {
     const std::string name = entry.model->name;
     json schema;
     ASSERT_NO_THROW(schema = json::parse(entry.model->params_schema)) << name;
-    EXPECT_NO_THROW(hsdpm::config::check_schema(schema)) << name;
+    EXPECT_NO_THROW(hsdpm::schema::check_schema(schema)) << name;
   }
 }
 

@@ -12,7 +12,7 @@
 
 #include "hsdpm/config/case.hpp"
 #include "hsdpm/config/json_file.hpp"
-#include "hsdpm/config/schema.hpp"
+#include "hsdpm/schema/schema.hpp"
 #include "hsdpm/study/study.hpp"
 
 namespace {
@@ -63,14 +63,14 @@ TEST(ValidateAll, ReportsEveryIssueOfAValue) {
     "properties": {"a": {"type": "number", "minimum": 0}, "b": {"type": "string"},
                    "c": {"type": "array", "items": {"type": "integer"}}}})");
   json value = json::parse(R"({"a": -1, "c": [1, "x", 2.5], "zzz": 0})");
-  const auto issues = hsdpm::config::validate_all(schema, value, "");
+  const auto issues = hsdpm::schema::validate_all(schema, value, "");
   std::vector<std::string> messages;
   for (const auto& issue : issues) messages.push_back(issue.message);
   EXPECT_EQ(messages, (std::vector<std::string>{"zzz: unknown key (allowed: a, b, c)", "b: required key is missing",
                                                  "a: must be >= 0, got -1", "c[1]: expected an integer, got \"x\"",
                                                  "c[2]: expected an integer, got 2.5"}));
   try {
-    hsdpm::config::validate(schema, value, "");
+    hsdpm::schema::validate(schema, value, "");
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_EQ(lines_of(e.what()).size(), 6u) << e.what();
@@ -83,7 +83,7 @@ TEST(ValidateAll, AMisspeltRequiredKeyIsOneIssue) {
   const json schema = json::parse(R"({"type": "object", "additionalProperties": false, "required": ["count", "b"],
                                       "properties": {"count": {"type": "number"}, "b": {"type": "number"}}})");
   json value = json::parse(R"({"cuont": 1})");
-  const auto issues = hsdpm::config::validate_all(schema, value, "");
+  const auto issues = hsdpm::schema::validate_all(schema, value, "");
   ASSERT_EQ(issues.size(), 2u);
   EXPECT_EQ(issues[0].message, "cuont: unknown key (did you mean 'count'?)");
   EXPECT_EQ(issues[1].message, "b: required key is missing");
@@ -93,7 +93,7 @@ TEST(ValidateAll, AValueOfTheWrongTypeIsOneIssue) {
   const json schema = json::parse(R"({"type": "object", "additionalProperties": false, "required": ["a"],
                                       "properties": {"a": {"type": "number"}}})");
   json value = 5;
-  EXPECT_EQ(hsdpm::config::validate_all(schema, value, "x").size(), 1u);
+  EXPECT_EQ(hsdpm::schema::validate_all(schema, value, "x").size(), 1u);
 }
 
 // ---- the reader of JSON files -----------------------------------------------------------------
@@ -181,7 +181,7 @@ TEST(ReadJson, LinesOfValuesOrderIssuesAsTheDocument) {
   EXPECT_EQ(lines.at("z"), 1u);
   EXPECT_EQ(lines.at("a"), 2u);
   EXPECT_EQ(lines.at("a.b[1]"), 3u);
-  std::vector<hsdpm::config::Issue> issues = {
+  std::vector<hsdpm::schema::Issue> issues = {
       {"", "(top level): x"}, {"a.b[1]", "a.b[1]: x"}, {"a.missing", "a.missing: x"}, {"z", "z: x"}, {"q", "q: x"}};
   hsdpm::config::sort_in_document_order(issues, lines);
   std::vector<std::string> order;

@@ -6,14 +6,14 @@
 #include <stdexcept>
 #include <string>
 
-#include "hsdpm/config/schema.hpp"
+#include "hsdpm/schema/schema.hpp"
 
 namespace {
 
 using hsdpm::InputError;
-using hsdpm::config::check_schema;
-using hsdpm::config::json;
-using hsdpm::config::validate;
+using hsdpm::schema::check_schema;
+using json = nlohmann::json;
+using hsdpm::schema::validate;
 
 // The message validate() throws, or "" when the value is accepted.
 std::string error_of(const json& schema, json value, const std::string& path = "x") {

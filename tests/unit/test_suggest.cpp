@@ -5,12 +5,12 @@
 #include <string>
 #include <vector>
 
-#include "hsdpm/config/suggest.hpp"
+#include "hsdpm/schema/suggest.hpp"
 
 namespace {
 
-using hsdpm::config::closest;
-using hsdpm::config::edit_distance;
+using hsdpm::schema::closest;
+using hsdpm::schema::edit_distance;
 
 TEST(EditDistance, Basics) {
   EXPECT_EQ(edit_distance("", ""), 0u);

@@ -17,7 +17,7 @@
 #include "hsdpm/analysis/snapshots.hpp"
 #include "hsdpm/analysis/tracking.hpp"
 #include "hsdpm/config/case.hpp"
-#include "hsdpm/config/schema.hpp"
+#include "hsdpm/schema/schema.hpp"
 #include "hsdpm/coupling/void_fraction.hpp"
 #include "hsdpm/error.hpp"
 #include "hsdpm/gas/grid.hpp"
@@ -174,7 +174,7 @@ AnalysisOptions analysis_options(const json& resolved) {
   AnalysisOptions o;
   // Validated here too: `hsdpm analyze` reads a case.resolved.json a researcher may have edited.
   json a = resolved.value("analysis", json::object());
-  config::validate(config::case_schema().at("properties").at("analysis"), a, "analysis");
+  schema::validate(config::case_schema().at("properties").at("analysis"), a, "analysis");
   o.enabled = a.value("enabled", o.enabled);
   o.bubble_threshold = a.value("bubble_threshold", o.bubble_threshold);
   o.gas_grid = a.value("grid", std::string("fine")) == "gas";

@@ -23,7 +23,7 @@
 //    pair meet within this step.
 #include "hsdpm/collisions/engine.hpp"
 
-#include "hsdpm/simulation/interrupt.hpp"
+#include "hsdpm/control/interrupt.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -1463,7 +1463,7 @@ struct CollisionEngine::Impl {
     const auto speed2 = [&](uint32_t i) { return hot[i].vx * hot[i].vx + hot[i].vy * hot[i].vy; };
     uint64_t events = 0;  // for the watch over the step: a signal, a step that runs long
     while (!calendar.empty()) {
-      if ((++events & (simulation::StepWatch::kPollEvents - 1)) == 0) poll_watch();
+      if ((++events & (control::StepWatch::kPollEvents - 1)) == 0) poll_watch();
       const double t = calendar.top_time();
       if (t > dt) break;
       const uint32_t a = calendar.top();
@@ -1497,7 +1497,7 @@ struct CollisionEngine::Impl {
   }
 
   [[gnu::noinline]] void poll_watch() const {
-    simulation::StepWatch::poll(counters.collisions_particle_particle + counters.collisions_particle_wall -
+    control::StepWatch::poll(counters.collisions_particle_particle + counters.collisions_particle_wall -
                                 step_start_collisions);
   }
   uint64_t step_start_collisions = 0;

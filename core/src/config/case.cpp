@@ -49,7 +49,7 @@ fs::path absolute_from(const fs::path& base_dir, const std::string& relative) {
 
 // The cross-key checks collect their issues like the validator, so that a case with several
 // mistakes is reported whole.
-using Issues = std::vector<Issue>;
+using Issues = std::vector<schema::Issue>;
 
 void add(Issues& out, const std::string& path, const std::string& what) { out.push_back({path, path + ": " + what}); }
 
@@ -194,7 +194,7 @@ std::vector<fs::path> case_plugin_paths(json& document, const fs::path& base_dir
   std::vector<fs::path> dirs;
   if (!document.contains("plugin_paths")) return dirs;
   json& paths = document["plugin_paths"];
-  validate(case_schema()["properties"]["plugin_paths"], paths, "plugin_paths");
+  schema::validate(case_schema()["properties"]["plugin_paths"], paths, "plugin_paths");
   for (auto& p : paths) {
     const fs::path dir = absolute_from(base_dir, p.get<std::string>());
     p = dir.string();
@@ -203,7 +203,7 @@ std::vector<fs::path> case_plugin_paths(json& document, const fs::path& base_dir
   return dirs;
 }
 
-std::vector<Issue> check_case_all(json& document, const fs::path& base_dir) {
+std::vector<schema::Issue> check_case_all(json& document, const fs::path& base_dir) {
   Issues out;
   if (!document.contains("name")) document["name"] = "case";
   const json& domain = document["domain"];
@@ -225,20 +225,20 @@ std::vector<Issue> check_case_all(json& document, const fs::path& base_dir) {
   return out;
 }
 
-[[noreturn]] void fail(std::vector<Issue> issues, const SourceLines* lines) {
+[[noreturn]] void fail(std::vector<schema::Issue> issues, const SourceLines* lines) {
   if (lines != nullptr) sort_in_document_order(issues, *lines);
-  throw issues_error(issues);
+  throw schema::issues_error(issues);
 }
 
-LoadedCase finish(json document, const fs::path& base_dir, const ClosureResolver& resolver, const json& plugins,
+LoadedCase finish(json document, const fs::path& base_dir, const schema::ClosureResolver& resolver, const json& plugins,
                   const SourceLines* lines) {
   // Everything of the case itself first, so that a misspelt key is reported before a missing
   // plugin; then the closures (validating again is idempotent and resolves each slot). Each stage
   // reports all its issues; a later stage needs the earlier one's guarantees (types, then keys
   // inside the domain), so it runs only when the earlier found none.
-  if (auto issues = validate_all(case_schema(), document, ""); !issues.empty()) fail(std::move(issues), lines);
+  if (auto issues = schema::validate_all(case_schema(), document, ""); !issues.empty()) fail(std::move(issues), lines);
   if (auto issues = check_case_all(document, base_dir); !issues.empty()) fail(std::move(issues), lines);
-  if (auto issues = validate_all(case_schema(), document, "", resolver); !issues.empty()) {
+  if (auto issues = schema::validate_all(case_schema(), document, "", resolver); !issues.empty()) {
     fail(std::move(issues), lines);
   }
   json provenance = json::object();
@@ -353,7 +353,7 @@ void check_feasible(const json& resolved, const std::optional<std::pair<double, 
 
 void check_case(json& document, const fs::path& base_dir) {
   const Issues issues = check_case_all(document, base_dir);
-  if (!issues.empty()) throw issues_error(issues);
+  if (!issues.empty()) throw schema::issues_error(issues);
 }
 
 namespace {
@@ -392,7 +392,7 @@ LoadedCase resolve_with_registry(json document, const fs::path& base_dir, plugin
 
   json plugins = json::object();
   std::optional<std::pair<double, double>> size_support;  // [d_min, d_max] of particles.size_distribution
-  const ClosureResolver resolver = [&](const std::string& kind, json& slot, const std::string& path) {
+  const schema::ClosureResolver resolver = [&](const std::string& kind, json& slot, const std::string& path) {
     hsdpm_kind k{};
     if (!plugin::kind_from_name(kind, &k)) {
       throw std::logic_error("case schema: unknown closure kind '" + kind + "' at " + path);
@@ -420,11 +420,11 @@ LoadedCase resolve_with_registry(json document, const fs::path& base_dir, plugin
       }
     }
     try {
-      check_schema(schema);
+      schema::check_schema(schema);
     } catch (const std::invalid_argument& e) {
       throw InputError(label + " has an unusable parameter schema: " + e.what());
     }
-    validate(schema, slot["params"], path + ".params");
+    schema::validate(schema, slot["params"], path + ".params");
     // Some parameters only the plugin can judge (a sieve table's fractions summing to 1, two keys
     // that exclude each other): creating one instance here makes `validate` refuse them as `run`
     // would, with the slot named.
@@ -463,7 +463,7 @@ LoadedCase resolve_case(json document, const fs::path& base_dir, plugin::Registr
   return resolve_with_registry(std::move(document), base_dir, registry, nullptr);
 }
 
-LoadedCase resolve_case(json document, const fs::path& base_dir, const ClosureResolver& resolver) {
+LoadedCase resolve_case(json document, const fs::path& base_dir, const schema::ClosureResolver& resolver) {
   document = prepared(std::move(document));
   case_plugin_paths(document, base_dir);
   return finish(std::move(document), base_dir, resolver, json::object(), nullptr);

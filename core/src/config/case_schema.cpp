@@ -9,7 +9,7 @@
 #include <string>
 
 #include "hsdpm/config/case.hpp"
-#include "hsdpm/config/schema.hpp"
+#include "hsdpm/schema/schema.hpp"
 
 namespace hsdpm::config {
 

@@ -115,7 +115,7 @@ class Reader {
       --start;
     }
     const auto [line, column] = table_.at(start);
-    frame.key_path = child_path(frame.path, name);
+    frame.key_path = schema::child_path(frame.path, name);
     const auto [seen, inserted] = frame.keys.emplace(name, line);
     if (!inserted) {
       duplicates_.push_back(where(line, column) + frame.key_path + ": key given twice (first at line " +
@@ -182,7 +182,7 @@ class Reader {
     std::string path;
     if (!frames_.empty()) {
       Frame& frame = frames_.back();
-      path = frame.array ? item_path(frame.path, frame.next_index++) : frame.key_path;
+      path = frame.array ? schema::item_path(frame.path, frame.next_index++) : frame.key_path;
     }
     // A scalar's event comes after the lexer read one character past it: the value started before.
     if (lines_ != nullptr) lines_->emplace(path, table_.at(offset() > 0 ? offset() - 1 : 0).first);
@@ -261,7 +261,7 @@ Json read_json_file(const fs::path& file, const std::string& what, SourceLines* 
   return parse_json_text<Json>(text, file.string(), lines);
 }
 
-void sort_in_document_order(std::vector<Issue>& issues, const SourceLines& lines) {
+void sort_in_document_order(std::vector<schema::Issue>& issues, const SourceLines& lines) {
   constexpr std::size_t kNowhere = static_cast<std::size_t>(-1);
   auto line_of = [&](std::string path) {
     while (true) {
@@ -279,7 +279,7 @@ void sort_in_document_order(std::vector<Issue>& issues, const SourceLines& lines
       path.erase(cut);
     }
   };
-  std::vector<std::pair<std::size_t, Issue>> keyed;
+  std::vector<std::pair<std::size_t, schema::Issue>> keyed;
   for (auto& issue : issues) keyed.emplace_back(line_of(issue.path), std::move(issue));
   std::stable_sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   issues.clear();

@@ -9,7 +9,7 @@
 #include <cstring>
 #include <sstream>
 
-#include "hsdpm/config/schema.hpp"
+#include "hsdpm/schema/schema.hpp"
 #include "hsdpm/plugin/models.hpp"
 #include "hsdpm/sdk/gas_grid_index.hpp"
 
@@ -91,14 +91,14 @@ RawCreate raw_create(const ModelEntry& e, const json& params) {
 
 Verdict check_schema(const ModelEntry& e, const json&) {
   const json schema = schema_of(e);
-  config::check_schema(schema);  // throws with the reason
+  schema::check_schema(schema);  // throws with the reason
   if (e.model->summary == nullptr || e.model->summary[0] == '\0') return fail("the model has no summary");
   Verdict v;
   if (schema.contains("examples")) {
     for (size_t i = 0; i < schema["examples"].size(); ++i) {
       json example = schema["examples"][i];
       try {
-        config::validate(schema, example, "params");
+        schema::validate(schema, example, "params");
       } catch (const InputError& err) {
         return fail("example #" + std::to_string(i) + " of the schema is not valid: " + err.what());
       }
@@ -139,7 +139,7 @@ Verdict check_defaults(const ModelEntry& e, const json&) {
       return v;
     }
   }
-  config::validate(schema, defaults, "params");
+  schema::validate(schema, defaults, "params");
   const RawCreate r = raw_create(e, defaults);
   if (r.status < 0 || !r.out_set)
     return fail("create refused its own defaults " + defaults.dump() + ": " +
@@ -911,7 +911,7 @@ const std::vector<Check>& checks_for(hsdpm_kind kind) {
 json parameters_for(const ModelEntry& entry, const json& given) {
   const json schema = schema_of(entry);
   json params = !given.is_null() ? given : schema.contains("examples") ? schema["examples"][0] : json::object();
-  config::validate(schema, params, "params");
+  schema::validate(schema, params, "params");
   return params;
 }
 

@@ -24,7 +24,7 @@
 #include "hsdpm/abi/hsdpm_gas_solver.h"
 #include "hsdpm/abi/hsdpm_size_distribution.h"
 #include "hsdpm/plugin/child_process.hpp"
-#include "hsdpm/config/schema.hpp"
+#include "hsdpm/schema/schema.hpp"
 #include "hsdpm/version.h"
 #include "host_services.hpp"
 
@@ -148,7 +148,7 @@ void check_model(const std::string& where, const hsdpm_model* m, size_t index) {
     throw PluginError(named + ": parameter schema does not parse: " + e.what());
   }
   try {
-    config::check_schema(schema);
+    schema::check_schema(schema);
   } catch (const std::exception& e) {
     throw PluginError(named + ": parameter schema is not valid: " + e.what());
   }

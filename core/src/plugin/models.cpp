@@ -6,7 +6,7 @@
 #include <sstream>
 #include <utility>
 
-#include "hsdpm/config/schema.hpp"
+#include "hsdpm/schema/schema.hpp"
 
 namespace hsdpm::plugin {
 
@@ -79,7 +79,7 @@ Instance::Instance(ModelEntry entry, const nlohmann::json& params) : entry_(std:
   // instance, from a case file or not, is created from normalised parameters (idempotent for a
   // resolved case).
   nlohmann::json normalized = params.is_null() ? nlohmann::json::object() : params;
-  config::validate(nlohmann::json::parse(entry_.model->params_schema), normalized, label_ + " params");
+  schema::validate(nlohmann::json::parse(entry_.model->params_schema), normalized, label_ + " params");
   const std::string text = normalized.dump();
   ErrorBuffer error;
   const hsdpm_status status =

@@ -12,7 +12,7 @@
 #include "hsdpm/io/progress.hpp"
 #include "hsdpm/io/output_schedule.hpp"
 #include "hsdpm/plugin/models.hpp"
-#include "hsdpm/simulation/interrupt.hpp"
+#include "hsdpm/control/interrupt.hpp"
 #include "hsdpm/version.h"
 #include "crash_report.hpp"
 
@@ -124,12 +124,12 @@ bool time_loop(RunSystem& system, double dt, double end, Outputs* outputs, Check
   const auto n_steps = static_cast<uint64_t>(std::ceil(end / dt * (1 - 1e-12)));
   const bool on_grid = std::abs(static_cast<double>(n_steps) * dt - end) <= 1e-9 * dt;
   for (uint64_t k = system.steps() + 1; k <= n_steps; ++k) {
-    if (InterruptGuard::requested()) return false;
+    if (control::InterruptGuard::requested()) return false;
     CrashReport::at_step(system.time(), k, system.settling());
-    StepWatch::start_step();
+    control::StepWatch::start_step();
     try {
       system.step(k == n_steps && !on_grid ? end : static_cast<double>(k) * dt);
-    } catch (const StepInterrupted&) {
+    } catch (const control::StepInterrupted&) {
       if (!system.rewind_failed_step())
         throw RunError("interrupted inside step " + std::to_string(k) + ", which could not be put back");
       *abandoned = true;
@@ -145,14 +145,14 @@ bool time_loop(RunSystem& system, double dt, double end, Outputs* outputs, Check
 
 // The progress line of a stage to `end`, its rates counted from where the system is (a resumed
 // run's rates are of its own steps). Inside a step that runs long, a line of its own every few
-// seconds (StepWatch): a step that never ends is seen, not silent.
+// seconds (control::StepWatch): a step that never ends is seen, not silent.
 std::optional<io::Progress> progress_to(double end, bool shown, const RunSystem& system) {
   std::optional<io::Progress> progress;
-  StepWatch::set_reporter({});
+  control::StepWatch::set_reporter({});
   if (!shown) return progress;
   progress.emplace(io::Progress::on_stderr(end));
   progress->starts_at(system.time(), system.steps(), system.collisions());
-  StepWatch::set_reporter([&system](double wall, uint64_t collisions) {
+  control::StepWatch::set_reporter([&system](double wall, uint64_t collisions) {
     std::fprintf(stderr, "\nstep %llu (from t = %.6g s) still running after %.0f s: %llu collisions in it so far%s\n",
                  static_cast<unsigned long long>(system.steps() + 1), system.time(), wall,
                  static_cast<unsigned long long>(collisions),
@@ -163,7 +163,7 @@ std::optional<io::Progress> progress_to(double end, bool shown, const RunSystem&
 
 // A run's end, whatever it is, ends the in-step reports (they refer to the system).
 struct ReporterReset {
-  ~ReporterReset() { StepWatch::set_reporter({}); }
+  ~ReporterReset() { control::StepWatch::set_reporter({}); }
 };
 
 }  // namespace
@@ -188,7 +188,7 @@ RunOutcome drive(const config::LoadedCase& loaded, const RunOptions& options,
                          resume != nullptr ? io::exact(resume->state.value("wall_seconds", io::exact(0.0))) : 0.0));
   // From here on a signal only sets a flag (also while the particles are placed): the loop sees
   // it before its next step, and the run ends with summary.json "interrupted".
-  const InterruptGuard interrupts;
+  const control::InterruptGuard interrupts;
   const ReporterReset reporter_reset;
   fs::create_directories(options.out_dir);
   // A crash (a plugin's, most often) still writes summary.json.
@@ -260,13 +260,13 @@ RunOutcome drive(const config::LoadedCase& loaded, const RunOptions& options,
       checkpoints.at_stop(*system, nullptr);
     }
     system->at_run_end(options.out_dir);
-    const int signal = InterruptGuard::signal_number();
+    const int signal = control::InterruptGuard::signal_number();
     RunOutcome outcome;
     outcome.status = completed ? "completed" : "interrupted";
     outcome.signal = completed ? 0 : signal;
     const std::string message =
         completed ? std::string()
-                  : InterruptGuard::interruption_message(signal, system->steps(), abandoned) +
+                  : control::InterruptGuard::interruption_message(signal, system->steps(), abandoned) +
                         (outputs ? std::string() : std::string(" ") + kSettleStage);
     outcome.summary = write_summary(outcome.status, message);
     return outcome;

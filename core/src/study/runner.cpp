@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "hsdpm/error.hpp"
-#include "hsdpm/simulation/interrupt.hpp"
+#include "hsdpm/control/interrupt.hpp"
 #include "hsdpm/simulation/resume.hpp"
 
 extern char** environ;
@@ -168,8 +168,8 @@ RunResult RunProcesses::result_of(size_t run_index, int wait_status, double wall
 }
 
 std::vector<std::pair<size_t, RunResult>> RunProcesses::poll() {
-  if (simulation::InterruptGuard::requested()) {
-    const int sig = simulation::InterruptGuard::signal_number();
+  if (control::InterruptGuard::requested()) {
+    const int sig = control::InterruptGuard::signal_number();
     if (forwarded_ != sig) {
       for (const auto& [pid, r] : running_) kill(pid, sig);
       forwarded_ = sig;
@@ -200,7 +200,7 @@ std::vector<RunResult> run_local(const Study& study, const std::vector<size_t>& 
   }
   if (todo.empty()) return results;
   const unsigned jobs = options.jobs == 0 ? 1 : options.jobs;
-  const simulation::InterruptGuard interrupts;
+  const control::InterruptGuard interrupts;
   RunProcesses processes(study, options);
   std::map<size_t, size_t> slot_of;  // run index -> position in todo
   size_t finished = 0;
@@ -209,7 +209,7 @@ std::vector<RunResult> run_local(const Study& study, const std::vector<size_t>& 
   std::vector<size_t> waiting(todo.begin(), todo.end());
   for (size_t k = 0; k < todo.size(); ++k) slot_of[todo[k]] = k;
   while (!waiting.empty() || processes.running() > 0) {
-    interrupted = interrupted || simulation::InterruptGuard::requested();
+    interrupted = interrupted || control::InterruptGuard::requested();
     while (!interrupted && !waiting.empty() && processes.running() < jobs) {
       auto it = waiting.begin();
       if (options.ready)

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "hsdpm/config/json_file.hpp"
-#include "hsdpm/config/schema.hpp"
+#include "hsdpm/schema/schema.hpp"
 #include "hsdpm/error.hpp"
 
 namespace hsdpm::study {
@@ -154,7 +154,7 @@ std::string run_label(const StudyRun& run) {
 const json& study_schema() {
   static const json schema = [] {
     json s = json::parse(kSchemaText);
-    config::check_schema(s);
+    schema::check_schema(s);
     return s;
   }();
   return schema;
@@ -171,7 +171,7 @@ Study expand_study(const ordered_json& in_order, const fs::path& file, const fs:
   // "grid" (the order of the overrides and of the grid's product) from the file.
   json document = json(in_order);
   try {
-    config::validate(study_schema(), document, "");
+    schema::validate(study_schema(), document, "");
   } catch (const InputError& e) {
     bad(file, e.what());
   }

@@ -88,8 +88,8 @@ class CollisionEngine {
 
   // Free flight with collisions from the current time t to t + dt. Throws RunError when the
   // per-step guard trips (CollisionGuardError) or (with check_invariants) an invariant fails,
-  // PluginFault for a collision model's impulse the core refuses, and simulation::StepInterrupted
-  // when a signal arrived (polled every StepWatch::kPollEvents collisions). When one of these
+  // PluginFault for a collision model's impulse the core refuses, and control::StepInterrupted
+  // when a signal arrived (polled every control::StepWatch::kPollEvents collisions). When one of these
   // comes out of the collisions, the step is abandoned: the particles, the time and the counters
   // are as before the call (step_abandoned() says so), the neighbour lists possibly rebuilt for the
   // same positions.

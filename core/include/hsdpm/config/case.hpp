@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "hsdpm/config/schema.hpp"
+#include "hsdpm/schema/schema.hpp"
 #include "hsdpm/plugin/registry.hpp"
 
 namespace hsdpm::config {
@@ -57,7 +57,7 @@ LoadedCase resolve_case(json document, const std::filesystem::path& base_dir,
 // resolve_case with a caller-supplied closure resolver instead of a registry (tests, tools);
 // plugin_paths are validated and made absolute but not searched, and provenance lists no plugins.
 LoadedCase resolve_case(json document, const std::filesystem::path& base_dir,
-                        const ClosureResolver& resolver);
+                        const schema::ClosureResolver& resolver);
 
 // The checks across keys that a schema cannot express (regions, jets and probes inside the domain,
 // time tables strictly increasing, a drag law when there is gas, ...) and the defaults that depend

@@ -21,7 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "hsdpm/config/schema.hpp"
+#include "hsdpm/schema/schema.hpp"
 #include "hsdpm/error.hpp"
 
 namespace hsdpm::config {
@@ -48,7 +48,7 @@ Json read_json_file(const std::filesystem::path& file, const std::string& what, 
 // Orders issues as their values appear in the document (an issue about a key the document lacks
 // sorts with its nearest enclosing value; issues about no value of it, e.g. from --set, come last),
 // keeping the validator's order among equals.
-void sort_in_document_order(std::vector<Issue>& issues, const SourceLines& lines);
+void sort_in_document_order(std::vector<schema::Issue>& issues, const SourceLines& lines);
 
 extern template nlohmann::json parse_json_text<nlohmann::json>(const std::string&, const std::string&,
                                                                 SourceLines*);

@@ -89,7 +89,7 @@ class RunProcesses {
   // Starts run study.runs[run_index]. Throws RunError when the process cannot be started.
   void start(size_t run_index);
   size_t running() const { return running_.size(); }
-  // Passes a SIGINT or SIGTERM that reached this process (InterruptGuard) on to the runs, once,
+  // Passes a SIGINT or SIGTERM that reached this process (control::InterruptGuard) on to the runs, once,
   // and reaps the runs that have ended: their indices and results.
   std::vector<std::pair<size_t, RunResult>> poll();
 

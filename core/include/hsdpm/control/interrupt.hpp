@@ -1,4 +1,4 @@
-// hsdpm/simulation/interrupt.hpp - clean shutdown on SIGINT and SIGTERM.
+// hsdpm/control/interrupt.hpp - clean shutdown on SIGINT and SIGTERM.
 //
 // While an InterruptGuard lives, the first SIGINT or SIGTERM only sets a flag: the time loop polls
 // it at the end of every step, stops there and saves what it has (summary.json status
@@ -17,7 +17,7 @@
 #include <functional>
 #include <string>
 
-namespace hsdpm::simulation {
+namespace hsdpm::control {
 
 class InterruptGuard {
  public:
@@ -70,4 +70,4 @@ class StepWatch {
   static void report_if_due(uint64_t collisions_in_step);
 };
 
-}  // namespace hsdpm::simulation
+}  // namespace hsdpm::control

@@ -1,4 +1,4 @@
-// schema.cpp - validator for the JSON Schema subset of hsdpm/config/schema.hpp.
+// schema.cpp - validator for the JSON Schema subset of hsdpm/schema/schema.hpp.
 //
 // One recursive function checks a value against a schema, fills defaults in place and collects
 // every issue (each message starts with the dotted path of the offending value), so that a file
@@ -6,7 +6,7 @@
 // gatekeeper for schemas written by people (the case schema, every plugin's params_schema): it rejects
 // what validate() would silently ignore, so a keyword a plugin author expects to work never does
 // nothing.
-#include "hsdpm/config/schema.hpp"
+#include "hsdpm/schema/schema.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "hsdpm/config/suggest.hpp"
+#include "hsdpm/schema/suggest.hpp"
 
-namespace hsdpm::config {
+namespace hsdpm::schema {
 
 namespace {
 
@@ -451,4 +451,4 @@ void check_schema(const json& schema) { check_schema_at(schema, "", true); }
 
 void check_schema_subset(const json& schema) { check_schema_at(schema, "", false); }
 
-}  // namespace hsdpm::config
+}  // namespace hsdpm::schema

@@ -1,9 +1,9 @@
 // interrupt.cpp - a signal handler that only sets a flag (see interrupt.hpp).
-#include "hsdpm/simulation/interrupt.hpp"
+#include "hsdpm/control/interrupt.hpp"
 
 #include <utility>
 
-namespace hsdpm::simulation {
+namespace hsdpm::control {
 
 namespace {
 
@@ -71,4 +71,4 @@ void StepWatch::report_if_due(uint64_t collisions_in_step) {
   g_reporter(std::chrono::duration<double>(now - g_step_started).count(), collisions_in_step);
 }
 
-}  // namespace hsdpm::simulation
+}  // namespace hsdpm::control

@@ -1,4 +1,4 @@
-// hsdpm/config/schema.hpp - the JSON Schema subset that case files and plugin parameters use.
+// hsdpm/schema/schema.hpp - the JSON Schema subset that case files and plugin parameters use.
 //
 // Supported keywords (docs/abi.md, "Parameter schemas", lists them with examples):
 //   type (string or array of: object, array, number, integer, boolean, string, null),
@@ -17,7 +17,7 @@
 
 #include "hsdpm/error.hpp"
 
-namespace hsdpm::config {
+namespace hsdpm::schema {
 
 using json = nlohmann::json;
 
@@ -67,4 +67,4 @@ void check_schema(const json& schema);
 // conformance test runs the cases of the JSON Schema test suite whose schemas pass it.
 void check_schema_subset(const json& schema);
 
-}  // namespace hsdpm::config
+}  // namespace hsdpm::schema

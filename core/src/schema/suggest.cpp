@@ -5,13 +5,13 @@
 // short words ("dens" -> "dense") and two in longer ones ("partcles" -> "particles",
 // "restitusion" -> "restitution"), but not unrelated words of similar length. Ties go to the
 // candidate listed first.
-#include "hsdpm/config/suggest.hpp"
+#include "hsdpm/schema/suggest.hpp"
 
 #include <algorithm>
 #include <cctype>
 #include <limits>
 
-namespace hsdpm::config {
+namespace hsdpm::schema {
 
 namespace {
 
@@ -58,4 +58,4 @@ std::string closest(const std::string& word, const std::vector<std::string>& can
   return choice;
 }
 
-}  // namespace hsdpm::config
+}  // namespace hsdpm::schema
