@@ -44,6 +44,7 @@ add_library(hsdpm_core STATIC
   src/simulation/interrupt.cpp
   src/simulation/granular_run.cpp
   src/collisions/engine.cpp
+  src/collisions/invariants.cpp
   src/gas/grid.cpp
   src/gas/fields.cpp
   src/gas/boundary.cpp
