@@ -34,7 +34,8 @@
 //   particle_records.hpp  the packed copy of the particle state, loaded and written back
 //   counters.hpp          per-step counts, rewinding a step's counters
 //   event_calendar.hpp    the calendar queue of the step's events
-//   invariants.cpp        the invariant checker and the guard's message (its own translation unit)
+//   guards.hpp            the contact test of each collision, the per-step guard's message
+//   invariants.cpp        the invariant checker of a whole step (its own translation unit)
 // This file is the public class and the one translation unit of the hot path: every file above
 // but invariants.cpp is included here, so that the inner functions inline into the event loop
 // (the release build has no link-time optimisation).

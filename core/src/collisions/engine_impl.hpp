@@ -9,7 +9,7 @@
 // defines them is included into the one translation unit engine.cpp, as they were when the
 // engine was one file: the release build has no link-time optimisation, and these must inline
 // into the event loop for the engine's speed. Only code off the hot path (the invariant checker,
-// the guard's diagnosis) lives in a translation unit of its own (invariants.cpp).
+// the overlap and book checks of a step) lives in a translation unit of its own (invariants.cpp).
 //
 // The engine's order of the particles ("slots") is not Particles' order: everything indexed by
 // slot is sorted by cell at every neighbour-list build; order[slot] is the index in Particles.
@@ -155,19 +155,8 @@ struct CollisionEngine::Impl {
   double apply_impulse(uint32_t i, double sign, const double* n, const double* J, double t);
   void write_body(uint32_t i, double t_abs, hsdpm_collision_body& b) const;
   void prefetch_collision(uint32_t i) const;
-  // The collision model's input and output, kept from one collision to the next: each collision
-  // writes only what changes (zero-filling the 200-byte input every time was a tenth of collide's
-  // instructions). The z components stay 0.
-  hsdpm_collision_input collision_in = [] {
-    hsdpm_collision_input in{};
-    in.hdr = HSDPM_HEADER_INIT(hsdpm_collision_input, HSDPM_TYPE_COLLISION_INPUT);
-    return in;
-  }();
-  hsdpm_collision_output collision_out = [] {
-    hsdpm_collision_output out{};
-    out.hdr = HSDPM_HEADER_INIT(hsdpm_collision_output, HSDPM_TYPE_COLLISION_OUTPUT);
-    return out;
-  }();
+  // collision_in, collision_out: below, after jam_members (the members keep the order they had
+  // when the engine was one file, so that the object's layout, and the code, stay the same).
 
   // ---- the engine's copy of the particle state (particle_records.hpp) ----
   void load_hot();
@@ -264,6 +253,20 @@ struct CollisionEngine::Impl {
   static constexpr double kJamSlack = 1e-6;
   std::vector<uint32_t> jam_members;
 
+  // (event_loop.hpp) The collision model's input and output, kept from one collision to the
+  // next: each collision writes only what changes (zero-filling the 200-byte input every time was
+  // a tenth of collide's instructions). The z components stay 0.
+  hsdpm_collision_input collision_in = [] {
+    hsdpm_collision_input in{};
+    in.hdr = HSDPM_HEADER_INIT(hsdpm_collision_input, HSDPM_TYPE_COLLISION_INPUT);
+    return in;
+  }();
+  hsdpm_collision_output collision_out = [] {
+    hsdpm_collision_output out{};
+    out.hdr = HSDPM_HEADER_INIT(hsdpm_collision_output, HSDPM_TYPE_COLLISION_OUTPUT);
+    return out;
+  }();
+
   // ---- counters (counters.hpp) ----
   void count_collision(uint32_t i, double t, double t_abs);
   // The step watch's poll (a signal, a step that runs long), out of line: it is rare and must not
@@ -280,15 +283,17 @@ struct CollisionEngine::Impl {
     return std::chrono::duration<double>(b - a).count();
   }
 
-  // ---- invariants and the guard (invariants.cpp: off the hot path) ----
-  void check_invariants(double t) const;
+  // ---- the checks inside a step (guards.hpp: out of line and cold, in the event loop's unit) ----
   // The invariant checker's tolerance for a collision's contact (check_contact says what it tests).
   static constexpr double kContactTolerance = 1e-6;
-  [[gnu::noinline, gnu::cold]] void check_contact(uint32_t a, int32_t partner, double t, double t_abs,
-                                                  double distance, const double* normal) const;
+  void check_contact(uint32_t a, int32_t partner, double t, double t_abs, double distance,
+                     const double* normal) const;
   // Out of line, so that count_collision (twice in every collision) stays small enough to inline.
-  [[noreturn, gnu::noinline, gnu::cold]] void guard_tripped(uint32_t i, double t, double t_abs) const;
+  [[noreturn]] void guard_tripped(uint32_t i, double t, double t_abs) const;
   std::string jam_note(uint32_t i, double t) const;
+
+  // ---- the checks of a whole step (invariants.cpp: off the hot path) ----
+  void check_invariants(double t) const;
 };
 
 }  // namespace hsdpm

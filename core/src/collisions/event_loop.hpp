@@ -19,6 +19,7 @@
 #include "boundaries.hpp"
 #include "counters.hpp"
 #include "engine_impl.hpp"
+#include "guards.hpp"
 #include "jams.hpp"
 #include "neighbour_lists.hpp"
 #include "particle_records.hpp"
