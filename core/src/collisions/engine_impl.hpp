@@ -1,5 +1,6 @@
 // engine_impl.hpp - the collision engine's state and the map of where each part of it is
-// computed (docs/engine.md, docs/architecture.md "Inside the collision engine"). Private to the engine.
+// computed (docs/engine.md; docs/architecture.md, "Inside the collision engine"). Private to
+// the engine.
 //
 // The engine is one object, because every part of a step reads the same packed records and
 // lists: splitting the state into objects per concept would put an indirection or a copy in the
@@ -8,8 +9,9 @@
 // (predictions, the processing of a collision, the list build) are inline and every file that
 // defines them is included into the one translation unit engine.cpp, as they were when the
 // engine was one file: the release build has no link-time optimisation, and these must inline
-// into the event loop for the engine's speed. Only code off the hot path (the invariant checker,
-// the overlap and book checks of a step) lives in a translation unit of its own (invariants.cpp).
+// into the event loop for the engine's speed. Only the checks of a whole step, which run between
+// steps, live in a translation unit of their own (invariants.cpp); the cold code called from
+// inside a step (guards.hpp) stays in engine.cpp's, where the compiler sees what it touches.
 //
 // The engine's order of the particles ("slots") is not Particles' order: everything indexed by
 // slot is sorted by cell at every neighbour-list build; order[slot] is the index in Particles.
