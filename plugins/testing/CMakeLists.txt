@@ -60,7 +60,7 @@ hsdpm_add_plugin(hsdpm_fixture_shadow C NO_INSTALL SOURCES fixture_plugin.c
 target_compile_definitions(hsdpm_fixture_shadow PRIVATE FIXTURE_MODEL_NAME="gidaspow")
 
 # A valid plugin whose descriptors say ABI 1.0 (built as against the 1.0 headers), in a folder of its
-# own: it loads and runs on this 1.1 host (loader_test).
+# own: it loads and runs on this host of a later minor (loader_test).
 hsdpm_add_plugin(hsdpm_fixture_abi_1_0 C NO_INSTALL SOURCES fixture_plugin.c
                  OUTPUT_DIRECTORY "${HSDPM_FIXTURE_PLUGIN_DIR}/abi_1_0")
 target_compile_definitions(hsdpm_fixture_abi_1_0 PRIVATE FIXTURE_ABI_1_0)

@@ -9,13 +9,22 @@
  *  - else adds pressure_rate dt to p in every cell, sets rho_g = p M / (R T), u = 0 and, on every
  *    y-face of interior column i, v = inlet_v[i] / eps (plug flow of the inflow at t + dt), and
  *    reports 2 outer and 7 linear iterations and a mass residual of 1e-10.
+ * Its steps depend on the fields alone, so it has no state entry: it is built as against the ABI 1.1
+ * headers (descriptors of minor 1, a gas solver table that ends at advance, as before ABI 1.2 appended
+ * the state entry), and the checkpoint tests resume runs with it (tests/cli/test_checkpoint.cpp).
  * Built outside the plugin search path, never installed. */
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "hsdpm/abi/hsdpm_gas_solver.h"
+
+#undef HSDPM_ABI_MINOR
+#define HSDPM_ABI_MINOR 1u
+/* The size of hsdpm_gas_solver_ops in the ABI 1.1 headers. */
+#define FAKE_OPS_V11_SIZE ((uint32_t)offsetof(hsdpm_gas_solver_ops, state_size))
 
 struct hsdpm_instance {
   double pressure_rate, max_dt, fail_after;
@@ -122,8 +131,9 @@ static hsdpm_status fake_advance(hsdpm_instance* self, double t, double dt, cons
   return HSDPM_OK;
 }
 
-static const hsdpm_gas_solver_ops fake_ops = {HSDPM_HEADER_INIT(hsdpm_gas_solver_ops, HSDPM_TYPE_GAS_SOLVER_OPS),
-                                              fake_setup, fake_advance};
+static const hsdpm_gas_solver_ops fake_ops = {
+    {(uint32_t)HSDPM_TYPE_GAS_SOLVER_OPS, FAKE_OPS_V11_SIZE, (uint16_t)HSDPM_ABI_MAJOR, (uint16_t)HSDPM_ABI_MINOR, 0u},
+    fake_setup, fake_advance, NULL, NULL, NULL};
 
 static const hsdpm_model fake_model = {
     HSDPM_HEADER_INIT(hsdpm_model, HSDPM_TYPE_MODEL),

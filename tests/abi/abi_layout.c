@@ -107,6 +107,7 @@ int main(void) {
   FIELD(hsdpm_gas_step_report, mass_residual)
 
   STRUCT(hsdpm_gas_solver_ops) FIELD(hsdpm_gas_solver_ops, hdr) FIELD(hsdpm_gas_solver_ops, setup)
-  FIELD(hsdpm_gas_solver_ops, advance)
+  FIELD(hsdpm_gas_solver_ops, advance) FIELD(hsdpm_gas_solver_ops, state_size)
+  FIELD(hsdpm_gas_solver_ops, save_state) FIELD(hsdpm_gas_solver_ops, restore_state)
   return 0;
 }

@@ -68,6 +68,27 @@ TEST(Loader, APluginOfAbi10LoadsAndRunsOnThisHost) {
   EXPECT_TRUE(f > 0.0) << f;
 }
 
+TEST(Loader, AGasSolverOfAbi11LoadsWithoutTheStateEntry) {
+  // ABI 1.2 appended the state entry to hsdpm_gas_solver_ops; the fake gas solver is built as
+  // against the 1.1 headers (its table ends at advance): it loads and has no state to save.
+  auto lib = Library::open(fixture("fake_gas_solver"));
+  const hsdpm_model* model = lib->models()[0];
+  EXPECT_EQ(model->hdr.abi_minor, 1u);
+  EXPECT_EQ(static_cast<const hsdpm_header*>(model->ops)->size, offsetof(hsdpm_gas_solver_ops, state_size));
+  const hsdpm::plugin::GasSolver solver({lib, model}, nlohmann::json::object());
+  EXPECT_FALSE(solver.has_state());
+}
+
+TEST(Loader, TheKinsolGasSolverHasTheStateEntry) {
+  const fs::path kinsol = fs::path(HSDPM_TEST_PLUGIN_DIR) / "hsdpm_gas_solver_kinsol.so";
+  if (!fs::exists(kinsol)) GTEST_SKIP() << "built without SUNDIALS";
+  auto lib = Library::open(kinsol);
+  const hsdpm::plugin::GasSolver solver({lib, lib->models()[0]}, nlohmann::json::object());
+  EXPECT_TRUE(solver.has_state());
+  std::vector<unsigned char> blob;
+  EXPECT_THROW(solver.save_state(blob), hsdpm::RunError) << "before setup()";
+}
+
 TEST(Loader, FileNotFound) {
   EXPECT_EQ(refusal_of("/nonexistent/hsdpm_x.so"), "plugin [/nonexistent/hsdpm_x.so]: file not found");
 }
@@ -94,7 +115,7 @@ TEST(Loader, EntryReturnsNull) {
 TEST(Loader, AbiMajorMismatchNamesBothVersions) {
   EXPECT_EQ(refusal_of(fixture("wrong_major")),
             "plugin [" + fixture("wrong_major").string() +
-                "]: built for plugin ABI 2.0, this hsdpm implements ABI 1.1 (the major versions "
+                "]: built for plugin ABI 2.0, this hsdpm implements ABI 1.2 (the major versions "
                 "must be equal)");
 }
 

@@ -101,6 +101,43 @@ json coupled_case(double end) {
   return c;
 }
 
+// The coupled case with the gas solver kinsol at its default parameters (preconditioner_reuse 10).
+json kinsol_case(double end) {
+  json c = coupled_case(end);
+  c["gas"]["solver"] = {{"plugin", "kinsol"}};
+  return c;
+}
+
+// A dataset of an HDF5 file as its bytes.
+std::string read_dataset(const fs::path& file, const std::string& name) {
+  const hid_t id = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t set = H5Dopen2(id, name.c_str(), H5P_DEFAULT), space = H5Dget_space(set);
+  std::string data(static_cast<size_t>(std::max<hssize_t>(H5Sget_simple_extent_npoints(space), 0)), '\0');
+  if (!data.empty()) H5Dread(set, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
+  H5Sclose(space);
+  H5Dclose(set);
+  H5Fclose(id);
+  return data;
+}
+
+// Replaces a byte dataset of an HDF5 file by `data` (a new dataset: its checksum is right, so
+// what the reader sees is the content).
+void rewrite_dataset(const fs::path& file, const std::string& name, const std::string& data) {
+  const hid_t id = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(id, 0);
+  ASSERT_GE(H5Ldelete(id, name.c_str(), H5P_DEFAULT), 0);
+  const hsize_t n = data.size();
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const hid_t set = H5Dcreate2(id, name.c_str(), H5T_STD_U8LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(set, 0);
+  H5Dwrite(set, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
+  H5Dclose(set);
+  H5Sclose(space);
+  H5Fclose(id);
+}
+
+// The JSON state of a checkpoint.
+json checkpoint_state(const fs::path& file) { return json::parse(read_dataset(file, "state")); }
 
 class CheckpointTest : public cli_test::RunDirTest {
  protected:
@@ -250,17 +287,113 @@ TEST_F(CheckpointTest, CoupledRunWithAJetResumedFromAnEarlierEndIsBitIdentical) 
   expect_split_run_exact(coupled_case, 0.0061, 0.014);
 }
 
-// The gas solver kinsol reuses its preconditioner across steps, which a checkpoint does not hold;
-// with preconditioner_reuse 1 every step starts from a fresh one, and a resume is bit for bit
-// (with the default 10 the resumed run differs by about 1e-11 relative: docs/running.md).
-TEST_F(CheckpointTest, CoupledRunWithKinsolWithoutPreconditionerReuseResumesBitIdentical) {
+// The gas solver kinsol reuses its preconditioner across steps (preconditioner_reuse Newton
+// iterations, default 10): the checkpoint holds it (the solver's state entry, ABI 1.2), and the
+// resumed run reuses the very same one. With the restore left out (the resumed run setting up a
+// fresh preconditioner) this test fails: probes, energy rows and particles differ by about 1e-11.
+TEST_F(CheckpointTest, CoupledRunWithKinsolResumedFromAnEarlierEndIsBitIdentical) {
+  expect_split_run_exact(kinsol_case, 0.0061, 0.014);
+  const json saved = checkpoint_state(out("split") / "checkpoint.h5");
+  EXPECT_EQ(saved["gas_solver"]["model"], "kinsol");
+  EXPECT_EQ(saved["gas_solver"]["library"], "kinsol_gas");
+  EXPECT_EQ(saved["gas_solver"]["state"], true);
+  EXPECT_EQ(saved["arrays"]["gas/solver_state"], "u8");
+}
+
+// The same after SIGTERM in the middle of the run.
+TEST_F(CheckpointTest, CoupledRunWithKinsolInterruptedBySigtermAndResumedIsBitIdentical) {
+  json c = kinsol_case(0.15);
+  c["output"]["formats"] = json::array({"csv"});
+  interrupt_and_resume(c, "energy.csv", std::chrono::milliseconds(40), "run", SIGTERM);
+}
+
+// A gas solver state the plugin cannot read (another plugin's or layout, truncated) is refused with
+// the plugin's reason, exit 2; the checkpoint stays for a resume with the right plugin.
+TEST_F(CheckpointTest, ADamagedOrForeignGasSolverStateIsRefused) {
+  ASSERT_EQ(run(kinsol_case(0.004), "split"), 0) << err();
+  const fs::path file = out("split") / "checkpoint.h5";
+  const std::string blob = read_dataset(file, "arrays/gas/solver_state");
+  ASSERT_GT(blob.size(), 1000u) << "the preconditioner's matrices";
+  const fs::path kept = dir_ / "checkpoint.kept.h5";
+  fs::copy_file(file, kept);
+
+  std::string other = blob;
+  other[0] = 'X';  // the magic of another plugin
+  rewrite_dataset(file, "arrays/gas/solver_state", other);
+  EXPECT_EQ(resume("split", "--end-time 0.006"), 2) << err();
+  EXPECT_NE(err().find("the gas solver state in the checkpoint (" + std::to_string(blob.size()) +
+                       " bytes, written by gas solver 'kinsol' (library 'kinsol_gas' "),
+            std::string::npos)
+      << err();
+  EXPECT_NE(err().find("the saved state is not one of the kinsol gas solver (another plugin's, or damaged)"),
+            std::string::npos)
+      << err();
+
+  fs::copy_file(kept, file, fs::copy_options::overwrite_existing);
+  std::string newer = blob;
+  newer[8] = 7;  // layout version 7
+  rewrite_dataset(file, "arrays/gas/solver_state", newer);
+  EXPECT_EQ(resume("split", "--end-time 0.006"), 2) << err();
+  EXPECT_NE(err().find("the saved state has kinsol's layout version 7; this kinsol reads version 1 only"),
+            std::string::npos)
+      << err();
+
+  fs::copy_file(kept, file, fs::copy_options::overwrite_existing);
+  rewrite_dataset(file, "arrays/gas/solver_state", blob.substr(0, blob.size() / 2));
+  EXPECT_EQ(resume("split", "--end-time 0.006"), 2) << err();
+  EXPECT_NE(err().find("restore_state: the saved state is truncated"), std::string::npos) << err();
+
+  // The state of another library, per the checkpoint's record.
+  fs::copy_file(kept, file, fs::copy_options::overwrite_existing);
+  json state = checkpoint_state(file);
+  state["gas_solver"]["library"] = "other_gas";
+  rewrite_dataset(file, "state", state.dump());
+  EXPECT_EQ(resume("split", "--end-time 0.006"), 2) << err();
+  EXPECT_NE(err().find("the checkpoint holds the state of gas solver 'kinsol' (library 'other_gas' 1.1.0), not of "
+                       "this run's gas solver 'kinsol' (library 'kinsol_gas' 1.1.0)"),
+            std::string::npos)
+      << err();
+
+  // A checkpoint whose solver saved no state, resumed by one that keeps state: refused, not
+  // silently a fresh preconditioner.
+  fs::copy_file(kept, file, fs::copy_options::overwrite_existing);
+  state = checkpoint_state(file);
+  state["gas_solver"]["state"] = false;
+  rewrite_dataset(file, "state", state.dump());
+  EXPECT_EQ(resume("split", "--end-time 0.006"), 2) << err();
+  EXPECT_NE(err().find("which saved no state (no state entry, plugin ABI 1.2), but this run's gas solver 'kinsol'"),
+            std::string::npos)
+      << err();
+
+  // The checkpoint as written resumes.
+  fs::copy_file(kept, file, fs::copy_options::overwrite_existing);
+  EXPECT_EQ(resume("split", "--end-time 0.006"), 0) << err();
+}
+
+// A gas solver of plugin ABI 1.1 (the fake fixture: no state entry, its table ends at advance)
+// loads, runs, and resumes bit for bit; its checkpoint records that it has no state. A checkpoint
+// that claims a state for it is refused.
+TEST_F(CheckpointTest, AGasSolverOfAbi11WithoutStateResumesBitIdentical) {
   expect_split_run_exact(
       [](double end) {
-        json c = coupled_case(end);
-        c["gas"]["solver"] = {{"plugin", "kinsol"}, {"params", {{"preconditioner_reuse", 1}}}};
+        json c = gas_case(end);
+        c["gas"]["solver"] = {{"plugin", std::string(HSDPM_TEST_FIXTURE_DIR) + "/hsdpm_fixture_fake_gas_solver.so"},
+                              {"params", {{"pressure_rate", 100.0}}}};
         return c;
       },
-      0.0061, 0.014);
+      0.0043, 0.01);
+  const fs::path file = out("split") / "checkpoint.h5";
+  json state = checkpoint_state(file);
+  EXPECT_EQ(state["gas_solver"]["model"], "fake_gas_solver");
+  EXPECT_EQ(state["gas_solver"]["state"], false);
+  EXPECT_FALSE(state["arrays"].contains("gas/solver_state"));
+  state["gas_solver"]["state"] = true;
+  rewrite_dataset(file, "state", state.dump());
+  EXPECT_EQ(resume("split", "--end-time 0.012"), 2) << err();
+  EXPECT_NE(err().find("which this run's gas solver 'fake_gas_solver' (library 'fake_gas_solver' 0.0.1) cannot "
+                       "restore (it has no state entry, plugin ABI 1.2)"),
+            std::string::npos)
+      << err();
 }
 
 // Periodic checkpoints change nothing in the results, and the summary names the last one.

@@ -39,7 +39,7 @@ TEST(Cli, Version) {
   const auto r = hsdpm("--version");
   EXPECT_EQ(r.status, 0);
   EXPECT_NE(r.out.find("hsdpm 0."), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("plugin ABI 1.1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("plugin ABI 1.2"), std::string::npos) << r.out;
 }
 
 TEST(Cli, ValidateAGoodCase) {

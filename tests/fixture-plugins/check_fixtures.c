@@ -201,7 +201,7 @@ static hsdpm_status fixture_advance(hsdpm_instance* self, double t, double dt, c
   return HSDPM_OK;
 }
 static const hsdpm_gas_solver_ops fixture_ops = {HSDPM_HEADER_INIT(hsdpm_gas_solver_ops, HSDPM_TYPE_GAS_SOLVER_OPS),
-                                                 fixture_setup, fixture_advance};
+                                                 fixture_setup, fixture_advance, NULL, NULL, NULL};
 #define FIXTURE_KIND HSDPM_KIND_GAS_SOLVER
 #endif
 

@@ -66,12 +66,15 @@ void write_file(const fs::path& file, const fs::path& tmp, const CheckpointData&
   state["arrays"] = json::object();
   for (const auto& [name, values] : data.doubles) state["arrays"][name] = "f64";
   for (const auto& [name, values] : data.counts) state["arrays"][name] = "u64";
+  for (const auto& [name, values] : data.bytes) state["arrays"][name] = "u8";
   const std::string text = state.dump();
   write_array(file, id.get(), "state", H5T_STD_U8LE, H5T_NATIVE_UCHAR, text.data(), text.size());
   for (const auto& [name, values] : data.doubles)
     write_array(file, id.get(), "arrays/" + name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, values.data(), values.size());
   for (const auto& [name, values] : data.counts)
     write_array(file, id.get(), "arrays/" + name, H5T_STD_U64LE, H5T_NATIVE_UINT64, values.data(), values.size());
+  for (const auto& [name, values] : data.bytes)
+    write_array(file, id.get(), "arrays/" + name, H5T_STD_U8LE, H5T_NATIVE_UCHAR, values.data(), values.size());
   if (H5Fflush(id.get(), H5F_SCOPE_GLOBAL) < 0) write_failed(file, "flush the file");
 }
 
@@ -114,6 +117,12 @@ const std::vector<double>& CheckpointData::doubles_at(const std::string& name) c
 const std::vector<uint64_t>& CheckpointData::counts_at(const std::string& name) const {
   const auto it = counts.find(name);
   if (it == counts.end()) throw RunError("the checkpoint has no array " + name);
+  return it->second;
+}
+
+const std::vector<unsigned char>& CheckpointData::bytes_at(const std::string& name) const {
+  const auto it = bytes.find(name);
+  if (it == bytes.end()) throw RunError("the checkpoint has no array " + name);
   return it->second;
 }
 
@@ -178,7 +187,9 @@ CheckpointData read_checkpoint(const fs::path& file) {
   }
   for (const auto& [name, type] : data.state.at("arrays").items()) {
     if (type == "f64") data.doubles[name] = read_array<double>(file, id.get(), "arrays/" + name, H5T_NATIVE_DOUBLE);
-    else data.counts[name] = read_array<uint64_t>(file, id.get(), "arrays/" + name, H5T_NATIVE_UINT64);
+    else if (type == "u64") data.counts[name] = read_array<uint64_t>(file, id.get(), "arrays/" + name, H5T_NATIVE_UINT64);
+    else if (type == "u8") data.bytes[name] = read_array<unsigned char>(file, id.get(), "arrays/" + name, H5T_NATIVE_UCHAR);
+    else read_failed(file, "its array " + name + " has the unknown type " + type.dump() + " (damaged)");
   }
   return data;
 }

@@ -63,7 +63,7 @@ struct KindInfo {
   hsdpm_kind kind;
   const char* name;
   uint32_t ops_type;
-  size_t ops_size;
+  size_t ops_size;  // of the ABI 1.0 table: a plugin's may be larger (newer minor), never smaller
 };
 
 const KindInfo kKinds[] = {
@@ -71,7 +71,8 @@ const KindInfo kKinds[] = {
     {HSDPM_KIND_COLLISION, "collision", HSDPM_TYPE_COLLISION_OPS, sizeof(hsdpm_collision_ops)},
     {HSDPM_KIND_SIZE_DISTRIBUTION, "size_distribution", HSDPM_TYPE_SIZE_DISTRIBUTION_OPS,
      sizeof(hsdpm_size_distribution_ops)},
-    {HSDPM_KIND_GAS_SOLVER, "gas_solver", HSDPM_TYPE_GAS_SOLVER_OPS, sizeof(hsdpm_gas_solver_ops)},
+    // ABI 1.2 appended the state entry (state_size ...) to the gas solver's table.
+    {HSDPM_KIND_GAS_SOLVER, "gas_solver", HSDPM_TYPE_GAS_SOLVER_OPS, offsetof(hsdpm_gas_solver_ops, state_size)},
 };
 
 const KindInfo* kind_info(hsdpm_kind kind) {
@@ -98,6 +99,15 @@ const char* missing_function(hsdpm_kind kind, const void* ops) {
       const auto* t = static_cast<const hsdpm_gas_solver_ops*>(ops);
       if (t->setup == nullptr) return "setup";
       if (t->advance == nullptr) return "advance";
+      // The state entry (ABI 1.2) is optional, but all of it or none: a state saved and never
+      // restored (or the reverse) would make a resumed run silently differ.
+      if (HSDPM_HAS_FIELD(t, hsdpm_gas_solver_ops, restore_state)) {
+        const int provided = (t->state_size != nullptr) + (t->save_state != nullptr) + (t->restore_state != nullptr);
+        if (provided != 0 && provided != 3)
+          return t->state_size == nullptr ? "state_size (the state entry is all three or none)"
+                 : t->save_state == nullptr ? "save_state (the state entry is all three or none)"
+                                            : "restore_state (the state entry is all three or none)";
+      }
       return nullptr;
     }
     default:

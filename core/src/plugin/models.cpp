@@ -359,12 +359,17 @@ std::vector<double> SizeDistribution::density(bool cumulative, const std::vector
 
 GasSolver::GasSolver(ModelEntry entry, const nlohmann::json& params)
     : instance_(std::move(entry), params),
+      // The table of ABI 1.0 and 1.1 ends at advance; 1.2 appended the state entry.
       ops_(checked_ops<hsdpm_gas_solver_ops>(instance_.model(), HSDPM_TYPE_GAS_SOLVER_OPS,
-                                             sizeof(hsdpm_gas_solver_ops))) {
+                                             offsetof(hsdpm_gas_solver_ops, state_size))) {
   if (ops_->setup == nullptr || ops_->advance == nullptr)
     throw PluginError(instance_.label() + ": function table lacks setup or advance");
+  // The loader refused a table with part of the entry; all three are there or none.
+  has_state_ = HSDPM_HAS_FIELD(ops_, hsdpm_gas_solver_ops, restore_state) && ops_->state_size != nullptr &&
+               ops_->save_state != nullptr && ops_->restore_state != nullptr;
   setup_site_ = instance_.call_site("setup");
   advance_site_ = instance_.call_site("advance");
+  state_site_ = instance_.call_site("save_state or restore_state");
 }
 
 void GasSolver::setup(const hsdpm_gas_grid& grid) {
@@ -390,6 +395,35 @@ hsdpm_status GasSolver::advance(double t, double dt, const hsdpm_gas_grid& grid,
   }
   if (status < 0) fail(instance_, "advance", status, error);
   return status;
+}
+
+void GasSolver::save_state(std::vector<unsigned char>& blob) const {
+  if (!has_state_) throw RunError(instance_.label() + ": has no state entry to save");
+  ErrorBuffer error;
+  size_t size = 0;
+  hsdpm_status status;
+  {
+    const InFlight call(state_site_);
+    status = ops_->state_size(instance_.get(), &size, &error.err);
+  }
+  if (status < 0) fail(instance_, "state_size", status, error);
+  blob.resize(size);
+  {
+    const InFlight call(state_site_);
+    status = ops_->save_state(instance_.get(), blob.data(), blob.size(), &error.err);
+  }
+  if (status < 0) fail(instance_, "save_state", status, error);
+}
+
+void GasSolver::restore_state(const std::vector<unsigned char>& blob) {
+  if (!has_state_) throw RunError(instance_.label() + ": has no state entry to restore");
+  ErrorBuffer error;
+  hsdpm_status status;
+  {
+    const InFlight call(state_site_);
+    status = ops_->restore_state(instance_.get(), blob.data(), blob.size(), &error.err);
+  }
+  if (status < 0) fail(instance_, "restore_state", status, error);
 }
 
 }  // namespace hsdpm::plugin

@@ -139,6 +139,57 @@ void restore_fields(const io::CheckpointData& data, gas::GasFields& fields) {
   }
 }
 
+namespace {
+
+constexpr const char* kSolverState = "gas/solver_state";
+
+// "gas solver 'kinsol' (library 'kinsol_gas' 1.1.0)", of a checkpoint's gas_solver or of a solver.
+std::string solver_text(const json& identity) {
+  return "gas solver '" + identity.value("model", "") + "' (library '" + identity.value("library", "") + "' " +
+         identity.value("version", "") + ")";
+}
+
+}  // namespace
+
+void save_gas_solver(io::CheckpointData& data, const plugin::GasSolver& solver) {
+  json identity = solver.instance().identity_json();
+  identity.erase("kind");
+  identity["state"] = solver.has_state();
+  data.state["gas_solver"] = identity;
+  if (solver.has_state()) solver.save_state(data.bytes[kSolverState]);
+}
+
+void restore_gas_solver(const io::CheckpointData& data, plugin::GasSolver& solver) {
+  const json saved = data.state.value("gas_solver", json());
+  if (!saved.is_object() || !saved.value("state", json()).is_boolean())
+    throw InputError("the checkpoint has no gas_solver record (damaged)");
+  const json now = solver.instance().identity_json();
+  const bool saved_state = saved["state"].get<bool>();
+  const std::string then_text = solver_text(saved), now_text = solver_text(now);
+  if (!saved_state && !solver.has_state()) return;  // every step a function of the fields alone
+  if (saved_state && !solver.has_state())
+    throw InputError("the checkpoint holds the state of " + then_text + " across steps, which this run's " + now_text +
+                     " cannot restore (it has no state entry, plugin ABI 1.2): the resumed run would differ from an "
+                     "uninterrupted one; resume with the plugin that wrote the checkpoint");
+  if (!saved_state)
+    throw InputError("the checkpoint was written with " + then_text +
+                     ", which saved no state (no state entry, plugin ABI 1.2), but this run's " + now_text +
+                     " keeps state across steps: it would start afresh and the resumed run differ from an "
+                     "uninterrupted one; resume with the plugin that wrote the checkpoint");
+  if (saved.value("model", "") != now["model"] || saved.value("library", "") != now["library"])
+    throw InputError("the checkpoint holds the state of " + then_text + ", not of this run's " + now_text +
+                     "; resume with the plugin that wrote the checkpoint");
+  const auto it = data.bytes.find(kSolverState);
+  if (it == data.bytes.end())
+    throw InputError(std::string("the checkpoint has no arrays/") + kSolverState + " for " + then_text + " (damaged)");
+  try {
+    solver.restore_state(it->second);
+  } catch (const RunError& e) {
+    throw InputError("the gas solver state in the checkpoint (" + std::to_string(it->second.size()) +
+                     " bytes, written by " + then_text + ") is refused by this run's " + now_text + ": " + e.what());
+  }
+}
+
 json gas_stats_state(const GasStepStats& s) {
   return {{"solver_calls", s.solver_calls},
           {"sub_steps", s.sub_steps},

@@ -100,6 +100,7 @@ void CoupledSystem::save(io::CheckpointData& data) const {
   detail::save_particles(data, particles_);
   detail::save_engine(data, *engine_);
   detail::save_fields(data, *fields_);
+  detail::save_gas_solver(data, *solver_);
   const coupling::CouplingStats& c = coupling_->stats();
   data.state["coupled"] = {
       {"time", io::exact(time_)},
@@ -133,6 +134,7 @@ void CoupledSystem::restore(const io::CheckpointData& data) {
   const json& j = data.state.at("coupled");
   detail::restore_engine(data, *engine_);
   detail::restore_fields(data, *fields_);
+  detail::restore_gas_solver(data, *solver_);
   time_ = io::exact(j.at("time"));
   steps_ = j.at("steps").get<uint64_t>();
   const json& t = j.at("times");

@@ -58,6 +58,7 @@ void GasStepper::restore(const Saved& from) {
 
 void GasStepper::restore_step_start(bool counters) {
   restore(step_start_);
+  if (solver_state_saved_) solver_.restore_state(solver_state_at_start_);
   if (!counters) return;
   stats_.solver_calls = stats_at_start_.solver_calls;
   stats_.sub_steps = stats_at_start_.sub_steps;
@@ -71,6 +72,12 @@ void GasStepper::advance(double t, double dt) {
   const uint64_t accepted = stats_.sub_steps;
   stats_at_start_ = stats_;
   failed_at_step_start_ = false;
+  // A copy of the preconditioner's matrices for kinsol (0.4 MB on 39 x 60 cells, about 0.1 ms):
+  // well below 1% of its step.
+  if (solver_.has_state()) {
+    solver_.save_state(solver_state_at_start_);
+    solver_state_saved_ = true;
+  }
   try {
     attempt(t, dt, 0);
   } catch (...) {
@@ -161,6 +168,7 @@ class GasSystem final : public detail::RunSystem {
     stepper_ = std::make_unique<GasStepper>(solver_, grid_, fields_, boundary_);
     if (resume != nullptr) {
       detail::restore_fields(*resume, fields_);
+      detail::restore_gas_solver(*resume, solver_);
       const json& j = resume->state.at("gas_run");
       time_ = io::exact(j.at("time"));
       steps_ = j.at("steps").get<uint64_t>();
@@ -205,6 +213,7 @@ class GasSystem final : public detail::RunSystem {
   }
   void save(io::CheckpointData& data) const override {
     detail::save_fields(data, fields_);
+    detail::save_gas_solver(data, solver_);
     data.state["gas_run"] = {
         {"time", io::exact(time_)}, {"steps", steps_}, {"gas_stats", detail::gas_stats_state(stepper_->stats())}};
   }

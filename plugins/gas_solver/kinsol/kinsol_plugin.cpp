@@ -2,4 +2,4 @@
 // Newton-Krylov gas solver on SUNDIALS KINSOL.
 #include "gas_solver/kinsol/kinsol_solver.hpp"
 
-HSDPM_PLUGIN("kinsol_gas", "1.0.0", hsdpm::gas_kinsol::KinsolGas)
+HSDPM_PLUGIN("kinsol_gas", "1.1.0", hsdpm::gas_kinsol::KinsolGas)

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -36,10 +37,15 @@ class BlockSolver {
   void configure(bool exact) {
     exact_ = exact;
     analysed_ = false;
+    values_.clear();
     ilut_.setDroptol(1e-4);
     ilut_.setFillfactor(10);
   }
+  // Factorizes `a` and keeps its values (the pattern is the system's, fixed per grid): what
+  // save_state needs to rebuild this very operator.
+  bool exact() const { return exact_; }
   bool factorize(const SpMat& a) {
+    values_.assign(a.valuePtr(), a.valuePtr() + a.nonZeros());
     if (a.rows() == 0) return true;
     if (exact_) {
       if (!analysed_) {
@@ -52,6 +58,16 @@ class BlockSolver {
     ilut_.compute(a);
     return ilut_.info() == Eigen::Success;
   }
+  // The values of the matrix last factorized (empty before the first).
+  const std::vector<double>& values() const { return values_; }
+  // Factorizes the matrix of `pattern` with `values` (saved by values()): the same operator as the
+  // saving instance's, bit for bit (the factorizations are deterministic, and SparseLU's ordering
+  // depends on the pattern alone).
+  bool refactorize(const SpMat& pattern, const std::vector<double>& values) {
+    SpMat a = pattern;
+    std::copy(values.begin(), values.end(), a.valuePtr());
+    return factorize(a);
+  }
   void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
     if (b.size() == 0) return;
     if (exact_)
@@ -63,6 +79,7 @@ class BlockSolver {
  private:
   bool exact_ = true;
   bool analysed_ = false;
+  std::vector<double> values_;
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu_;
   Eigen::IncompleteLUT<double> ilut_;
 };
@@ -370,9 +387,9 @@ hsdpm_status KinsolGas::advance(double /*t*/, double dt, const hsdpm_gas_grid& g
   // Reuse the last preconditioner at the start of the step while it is younger than
   // preconditioner_reuse Newton iterations (KINSOL refreshes it within the step by the same
   // count, and when a Krylov solve fails with it). With preconditioner_reuse 1 never: also not
-  // after a step that took no Newton iteration, so every step depends on its own start state only
-  // and a run resumed from a checkpoint takes the steps of an uninterrupted one, bit for bit (a
-  // checkpoint does not hold the preconditioner; docs/running.md, "Checkpoints and resuming").
+  // after a step that took no Newton iteration, so every step depends on its own start state
+  // only. The preconditioner reused is part of the solver's state (save_state): a checkpoint holds
+  // it, so a resumed run reuses the same one (docs/running.md, "Checkpoints and resuming").
   const bool reuse = w.preconditioned && w.have_setup && settings_.preconditioner_reuse > 1 &&
                      w.since_setup < settings_.preconditioner_reuse;
   KINSetNoInitSetup(w.kin, reuse ? SUNTRUE : SUNFALSE);
@@ -403,6 +420,117 @@ hsdpm_status KinsolGas::advance(double /*t*/, double dt, const hsdpm_gas_grid& g
   }
   d.write_back(fields);
   return HSDPM_OK;
+}
+
+// ---- The state entry ---------------------------------------------------------------------------
+//
+// Layout (version 1), in the machine's byte order:
+//   char[8] "hsdpmKSG"  uint32 version  uint32 nx  uint32 ny  uint8 preconditioned  uint8 exact
+//   uint8 have_setup  uint8 0  int64 since_setup
+//   with have_setup: the values of A_u, A_v, S (each uint64 n and n float64, in the order of the
+//   grid's fixed patterns), then d_u, d_v, er_up_x, er_up_y (uint64 n, n float64, ABI face layout).
+// Everything else in the workspace is rebuilt by setup() or recomputed by every advance(), and
+// KINSOL's own memory holds nothing from one KINSol call to the next but the settings (tested:
+// with preconditioner_reuse 1 a resumed run is bit for bit without any state).
+
+namespace {
+
+constexpr char kStateMagic[8] = {'h', 's', 'd', 'p', 'm', 'K', 'S', 'G'};
+constexpr uint32_t kStateVersion = 1;
+constexpr size_t kStateHeaderBytes = sizeof(kStateMagic) + 3 * sizeof(uint32_t) + 4 + sizeof(int64_t);
+
+}  // namespace
+
+size_t KinsolGas::state_size() const {
+  if (!ws_) throw sdk::ArgumentError("state_size: setup() was not called");
+  const Workspace& w = *ws_;
+  size_t n = kStateHeaderBytes;
+  if (w.have_setup) {
+    for (const BlockSolver* b : {&w.block_u, &w.block_v, &w.block_p})
+      n += sdk::StateWriter::array_bytes<double>(b->values().size());
+    for (const std::vector<double>* a : {&w.d_u, &w.d_v, &w.er_up_x, &w.er_up_y})
+      n += sdk::StateWriter::array_bytes<double>(a->size());
+  }
+  return n;
+}
+
+void KinsolGas::save_state(sdk::StateWriter& out) const {
+  if (!ws_) throw sdk::ArgumentError("save_state: setup() was not called");
+  const Workspace& w = *ws_;
+  out.put_bytes(kStateMagic, sizeof(kStateMagic));
+  out.put<uint32_t>(kStateVersion);
+  out.put<uint32_t>(static_cast<uint32_t>(w.disc.nx));
+  out.put<uint32_t>(static_cast<uint32_t>(w.disc.ny));
+  out.put<uint8_t>(w.preconditioned ? 1 : 0);
+  out.put<uint8_t>(w.block_p.exact() ? 1 : 0);
+  out.put<uint8_t>(w.have_setup ? 1 : 0);
+  out.put<uint8_t>(0);
+  out.put<int64_t>(w.since_setup);
+  if (!w.have_setup) return;
+  for (const BlockSolver* b : {&w.block_u, &w.block_v, &w.block_p}) out.put_vector(b->values());
+  for (const std::vector<double>* a : {&w.d_u, &w.d_v, &w.er_up_x, &w.er_up_y}) out.put_vector(*a);
+}
+
+void KinsolGas::restore_state(sdk::StateReader& in) {
+  if (!ws_) throw sdk::ArgumentError("restore_state: setup() was not called");
+  Workspace& w = *ws_;
+  // Until the whole state is read: a refused blob leaves the instance as after setup() (the next
+  // step sets up a fresh preconditioner).
+  w.have_setup = false;
+  w.since_setup = 0;
+  char magic[sizeof(kStateMagic)];
+  in.get_bytes(magic, sizeof(magic));
+  if (std::memcmp(magic, kStateMagic, sizeof(magic)) != 0)
+    throw sdk::ArgumentError("restore_state: the saved state is not one of the kinsol gas solver "
+                             "(another plugin's, or damaged)");
+  const auto version = in.get<uint32_t>();
+  if (version != kStateVersion)
+    throw sdk::ArgumentError("restore_state: the saved state has kinsol's layout version " +
+                             std::to_string(version) + "; this kinsol reads version " +
+                             std::to_string(kStateVersion) + " only (resume with the plugin that wrote it)");
+  const auto nx = in.get<uint32_t>(), ny = in.get<uint32_t>();
+  if (nx != static_cast<uint32_t>(w.disc.nx) || ny != static_cast<uint32_t>(w.disc.ny))
+    throw sdk::ArgumentError("restore_state: the saved state is of a " + std::to_string(nx) + " x " +
+                             std::to_string(ny) + " grid, this one is " + std::to_string(w.disc.nx) +
+                             " x " + std::to_string(w.disc.ny));
+  const auto preconditioned = in.get<uint8_t>(), exact = in.get<uint8_t>();
+  const auto have_setup = in.get<uint8_t>();
+  in.get<uint8_t>();
+  const auto since_setup = in.get<int64_t>();
+  if ((preconditioned != 0) != w.preconditioned || (exact != 0) != w.block_p.exact())
+    throw sdk::ArgumentError(std::string("restore_state: the saved state is of preconditioner \"") +
+                             (preconditioned != 0 ? "simple" : "none") + "\" with " +
+                             (exact != 0 ? "sparse_lu" : "ilut") + " blocks, this solver has \"" +
+                             settings_.preconditioner + "\" with " +
+                             (w.block_p.exact() ? "sparse_lu" : "ilut") + " blocks");
+  if (have_setup > 1 || since_setup < 0)
+    throw sdk::ArgumentError("restore_state: the saved state is damaged (flags out of range)");
+  if (have_setup == 0) {
+    w.since_setup = since_setup;
+    return;
+  }
+  gas_common::MacDiscretisation& d = w.disc;
+  const std::pair<BlockSolver*, const gas_common::StencilSystem*> blocks[] = {
+      {&w.block_u, &d.mom_u}, {&w.block_v, &d.mom_v}, {&w.block_p, &d.pressure}};
+  const char* names[] = {"the u momentum matrix", "the v momentum matrix", "the pressure matrix"};
+  std::vector<double> values[3];
+  for (int k = 0; k < 3; ++k) {
+    values[k].resize(static_cast<size_t>(blocks[k].second->matrix().nonZeros()));
+    in.get_vector(values[k], names[k]);
+  }
+  // d_u, d_v are copies of the discretisation's (empty until the first set-up).
+  w.d_u.resize(d.d_u.size());
+  w.d_v.resize(d.d_v.size());
+  in.get_vector(w.d_u, "d_u");
+  in.get_vector(w.d_v, "d_v");
+  in.get_vector(w.er_up_x, "er_up_x");
+  in.get_vector(w.er_up_y, "er_up_y");
+  for (int k = 0; k < 3; ++k)
+    if (!blocks[k].first->refactorize(blocks[k].second->matrix(), values[k]))
+      throw sdk::ArgumentError(std::string("restore_state: ") + names[k] +
+                               " of the saved state does not factorize (damaged)");
+  w.since_setup = since_setup;
+  w.have_setup = true;
 }
 
 }  // namespace hsdpm::gas_kinsol

@@ -11,6 +11,13 @@
 //   momentum of face f, A u - b [N m^-3], scaled by 1 / (a_P velocity_scale): a velocity error
 //   relative to velocity_scale (a_P the diagonal of the momentum row at the first iterate).
 // SUNDIALS types stay in kinsol_solver.cpp; the ABI sees plain arrays only.
+//
+// State across steps: the preconditioner of the last set-up is reused by later steps (for
+// preconditioner_reuse Newton iterations), so the solver has the ABI 1.2 state entry: the state
+// holds the matrices that set-up factorized (momentum blocks, pressure Schur complement), its
+// SIMPLEC coefficients and face densities, and the Newton iterations since; restoring it
+// refactorizes the same matrices, so a resumed run reuses the very same preconditioner
+// (docs/running.md, "Checkpoints and resuming").
 #pragma once
 
 #include <memory>
@@ -81,7 +88,7 @@ class KinsolGas : public sdk::GasSolver {
     },
     "preconditioner_reuse": {
       "type": "integer", "default": 10, "minimum": 1, "maximum": 1000, "x-units": "1",
-      "description": "Newton iterations between preconditioner set-ups (KINSOL msbset), counted across steps; 1 refreshes it at every iteration and step, which makes a resumed run bit-identical to an uninterrupted one"
+      "description": "Newton iterations between preconditioner set-ups (KINSOL msbset), counted across steps; 1 refreshes it at every iteration and step (a checkpoint holds the preconditioner, so a resumed run is bit-identical to an uninterrupted one with any value)"
     },
     "globalization": {
       "type": "string", "default": "line_search", "enum": ["line_search", "none"],
@@ -104,6 +111,12 @@ class KinsolGas : public sdk::GasSolver {
   hsdpm_status advance(double t, double dt, const hsdpm_gas_grid& grid, hsdpm_gas_fields& fields,
                        const hsdpm_gas_coupling& coupling, const hsdpm_gas_boundary& boundary,
                        hsdpm_gas_step_report& report);
+
+  // The ABI 1.2 state entry (hsdpm/sdk/gas_solver.hpp): layout in kinsol_solver.cpp (kStateMagic).
+  static constexpr bool has_state = true;
+  size_t state_size() const;
+  void save_state(sdk::StateWriter& out) const;
+  void restore_state(sdk::StateReader& in);
 
   const Settings& settings() const { return settings_; }
 

@@ -25,17 +25,20 @@
 namespace hsdpm::io {
 
 // The version of the layout; a reader refuses any other. Bump it for any change a reader of the
-// previous version would misread.
-constexpr int kCheckpointFormatVersion = 1;
+// previous version would misread. 2: the gas solver's state (`gas_solver` in the state and
+// arrays/gas/solver_state), which a reader of version 1 would ignore and resume differently.
+constexpr int kCheckpointFormatVersion = 2;
 
 struct CheckpointData {
   nlohmann::json state = nlohmann::json::object();
   std::map<std::string, std::vector<double>> doubles;
   std::map<std::string, std::vector<uint64_t>> counts;
+  std::map<std::string, std::vector<unsigned char>> bytes;  // opaque blobs (a plugin's state)
 
   // The arrays by name; throw RunError naming the checkpoint's array when it is missing.
   const std::vector<double>& doubles_at(const std::string& name) const;
   const std::vector<uint64_t>& counts_at(const std::string& name) const;
+  const std::vector<unsigned char>& bytes_at(const std::string& name) const;
 };
 
 // A double in the JSON state, exactly: its bit pattern as an unsigned integer.

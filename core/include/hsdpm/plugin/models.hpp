@@ -159,6 +159,8 @@ class SizeDistribution {
 // A gas solver: setup(grid) once per grid, then advance(...) per step. advance returns HSDPM_OK or
 // HSDPM_W_RETRY_SMALLER (the caller retries with smaller steps) and throws RunError on a failure;
 // the caller checks the fields it left (GasStepper: finite, density and pressure not negative).
+// A solver with the state entry (ABI 1.2, hsdpm_gas_solver.h) also saves and restores what it keeps
+// across steps, for checkpoints (docs/running.md, "Checkpoints and resuming").
 class GasSolver {
  public:
   GasSolver(ModelEntry entry, const nlohmann::json& params);
@@ -168,11 +170,22 @@ class GasSolver {
   hsdpm_status advance(double t, double dt, const hsdpm_gas_grid& grid, hsdpm_gas_fields& fields,
                        const hsdpm_gas_coupling& coupling, const hsdpm_gas_boundary& boundary,
                        hsdpm_gas_step_report& report);
+  // Whether the solver keeps state across steps and provides the state entry (else every
+  // advance() depends on its arguments alone, and there is nothing to save).
+  bool has_state() const { return has_state_; }
+  // The solver's state (after setup(), between advance() calls) into `blob`, resized to it (its
+  // capacity reused: no allocation per call once it is large enough). Throws RunError when the
+  // solver fails; requires has_state().
+  void save_state(std::vector<unsigned char>& blob) const;
+  // Puts back a state save_state() gave; throws RunError with the solver's reason when it refuses
+  // the blob (another plugin's, layout, grid, or damaged). Requires has_state().
+  void restore_state(const std::vector<unsigned char>& blob);
 
  private:
   Instance instance_;
   const hsdpm_gas_solver_ops* ops_;
-  CallSite setup_site_, advance_site_;
+  bool has_state_ = false;
+  CallSite setup_site_, advance_site_, state_site_;
 };
 
 }  // namespace hsdpm::plugin

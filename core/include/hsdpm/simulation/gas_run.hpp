@@ -41,7 +41,10 @@ struct GasStepStats {
 // starts from the state at t whatever the solver left. After an accepted call the fields must be
 // finite, and density and pressure not negative (else a PluginFault naming the solver,
 // docs/plugin-faults.md). The copy made before the step's first call stays until the next step:
-// restore_step_start() puts the step back (a step abandoned later, in the particles' part).
+// restore_step_start() puts the step back (a step abandoned later, in the particles' part),
+// together with the solver's own state at the step's start (a solver with the state entry, ABI 1.2:
+// saved before every step, so that the checkpoint of a step put back holds the state that step
+// started from).
 class GasStepper {
  public:
   GasStepper(plugin::GasSolver& solver, const gas::GasGrid& grid, gas::GasFields& fields,
@@ -53,8 +56,8 @@ class GasStepper {
   // step accepted, the solver failing or not converging).
   void advance(double t, double dt);
   bool failed_at_step_start() const { return failed_at_step_start_; }
-  // The fields as they were when the last advance() began, and with `counters` the solver's
-  // counters too (but for its seconds: they were spent).
+  // The fields and the solver's state as they were when the last advance() began, and with
+  // `counters` the solver's counters too (but for its seconds: they were spent).
   void restore_step_start(bool counters);
   const GasStepStats& stats() const { return stats_; }
   void set_stats(const GasStepStats& stats) { stats_ = stats; }  // a resumed run's
@@ -78,6 +81,8 @@ class GasStepper {
   // is put back, if at all, before the next is made).
   Saved step_start_, sub_step_;
   GasStepStats stats_at_start_;
+  std::vector<unsigned char> solver_state_at_start_;  // with solver_.has_state()
+  bool solver_state_saved_ = false;
 };
 
 // Runs a resolved case with a gas phase and no particles into options.out_dir. Throws InputError

@@ -27,8 +27,10 @@ extern "C" {
 #endif
 
 #define HSDPM_ABI_MAJOR 1u /* incompatible change: hosts refuse plugins of another major */
-#define HSDPM_ABI_MINOR 1u /* additive change: new tail fields, kinds, flags, statuses      */
-/* ABI 1.1: hsdpm_host gained the parameter services (param_number ...) and HSDPM_W_ABSENT. */
+#define HSDPM_ABI_MINOR 2u /* additive change: new tail fields, kinds, flags, statuses      */
+/* ABI 1.1: hsdpm_host gained the parameter services (param_number ...) and HSDPM_W_ABSENT.
+ * ABI 1.2: hsdpm_gas_solver_ops gained the optional state entry (state_size, save_state,
+ *          restore_state) for checkpoints (hsdpm_gas_solver.h). */
 
 #if defined(_WIN32)
 #define HSDPM_EXPORT __declspec(dllexport)

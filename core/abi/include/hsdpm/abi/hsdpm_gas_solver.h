@@ -19,6 +19,16 @@
  * so that the particle source in the gas momentum equation is S_p = k u - s.
  *
  * Thread safety: solvers are normally HSDPM_THREADS_INSTANCES (they keep per-grid workspaces).
+ *
+ * State across steps (ABI 1.2, optional): a solver whose advance() depends on more than its
+ * arguments and parameters (a preconditioner or an iterate kept from earlier steps) provides
+ * state_size, save_state and restore_state, so that a checkpoint holds that state and a resumed run
+ * continues bit for bit (docs/writing-a-plugin.md, "State between calls and resumed runs"). A solver
+ * whose every advance() is a function of its arguments and parameters alone leaves them NULL (or
+ * is built against ABI 1.0 / 1.1, whose table ends at advance). The state is an opaque blob of
+ * bytes the plugin lays out and versions itself: it should begin with a magic number and a layout
+ * version of its own and say what it was made for (grid size, settings), so that restore_state can
+ * refuse, with a message, a blob of another plugin, layout or grid, or a damaged one.
  */
 #ifndef HSDPM_GAS_SOLVER_H
 #define HSDPM_GAS_SOLVER_H
@@ -90,6 +100,25 @@ typedef struct hsdpm_gas_solver_ops {
                           hsdpm_gas_fields* fields, const hsdpm_gas_coupling* coupling,
                           const hsdpm_gas_boundary* boundary, hsdpm_gas_step_report* report,
                           hsdpm_error* err);
+  /* ABI 1.2 ------------------------------------------------------------------------------- */
+  /* The state entry: all three or none (the loader refuses a table with some of them). The host
+   * tests HSDPM_HAS_FIELD(ops, hsdpm_gas_solver_ops, restore_state) and non-NULL first. All three
+   * are called only after setup() and between advance() calls, never concurrently with another
+   * call on the instance.
+   *
+   * state_size: writes to *size the bytes save_state would write now (it may change with every
+   * advance()). save_state: writes exactly that many bytes of the instance's state into buf, whose
+   * capacity is `size` (the value state_size returned); returns HSDPM_E_BAD_ARGUMENT for a smaller
+   * buffer. Neither changes the instance: saving a checkpoint must not change the run. */
+  hsdpm_status (*state_size)(const hsdpm_instance* self, size_t* size, hsdpm_error* err);
+  hsdpm_status (*save_state)(const hsdpm_instance* self, void* buf, size_t size, hsdpm_error* err);
+  /* restore_state: after setup() with the grid and parameters of the instance that saved it (and
+   * before the next advance()), puts the instance into the state save_state wrote, so that the
+   * next advance() computes bit for bit what the saving instance's next advance() would have.
+   * A blob the plugin cannot read (another plugin's, another layout version, another grid or
+   * settings, damaged) is refused: HSDPM_E_BAD_ARGUMENT with a message saying what does not match,
+   * the instance then as after setup(). */
+  hsdpm_status (*restore_state)(hsdpm_instance* self, const void* buf, size_t size, hsdpm_error* err);
 } hsdpm_gas_solver_ops;
 
 #ifdef __cplusplus
