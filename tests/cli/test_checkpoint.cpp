@@ -290,7 +290,7 @@ TEST_F(CheckpointTest, CoupledRunWithAJetResumedFromAnEarlierEndIsBitIdentical) 
 // The gas solver kinsol reuses its preconditioner across steps (preconditioner_reuse Newton
 // iterations, default 10): the checkpoint holds it (the solver's state entry, ABI 1.2), and the
 // resumed run reuses the very same one. With the restore left out (the resumed run setting up a
-// fresh preconditioner) this test fails: probes, energy rows and particles differ by about 1e-11.
+// fresh preconditioner) this test fails: probes, energy rows, snapshots and particles differ.
 TEST_F(CheckpointTest, CoupledRunWithKinsolResumedFromAnEarlierEndIsBitIdentical) {
   expect_split_run_exact(kinsol_case, 0.0061, 0.014);
   const json saved = checkpoint_state(out("split") / "checkpoint.h5");

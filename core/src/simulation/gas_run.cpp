@@ -72,8 +72,8 @@ void GasStepper::advance(double t, double dt) {
   const uint64_t accepted = stats_.sub_steps;
   stats_at_start_ = stats_;
   failed_at_step_start_ = false;
-  // A copy of the preconditioner's matrices for kinsol (0.4 MB on 39 x 60 cells, about 0.1 ms):
-  // well below 1% of its step.
+  // For kinsol a copy of its preconditioner's matrices: 0.35 MB and 0.04 ms on the bubble bed's
+  // 39 x 60 cells, against about 11 ms of its step (docs/performance.md, "Checkpoints").
   if (solver_.has_state()) {
     solver_.save_state(solver_state_at_start_);
     solver_state_saved_ = true;
