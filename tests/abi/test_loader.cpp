@@ -11,8 +11,12 @@
 #include <fstream>
 #include <string>
 
+#include "hsdpm/gas/boundary.hpp"
+#include "hsdpm/gas/fields.hpp"
+#include "hsdpm/gas/grid.hpp"
 #include "hsdpm/plugin/models.hpp"
 #include "hsdpm/plugin/registry.hpp"
+#include "hsdpm/simulation/gas_run.hpp"
 
 namespace fs = std::filesystem;
 using hsdpm::plugin::Library;
@@ -87,6 +91,37 @@ TEST(Loader, TheKinsolGasSolverHasTheStateEntry) {
   EXPECT_TRUE(solver.has_state());
   std::vector<unsigned char> blob;
   EXPECT_THROW(solver.save_state(blob), hsdpm::RunError) << "before setup()";
+}
+
+// The core's side of the state entry: a step put back (a signal inside a long step, a failure after
+// the gas step) puts the solver's state back with the fields, so that the checkpoint written then
+// holds the state that step started from.
+TEST(GasStepperState, AStepPutBackPutsTheSolverStateBack) {
+  const fs::path kinsol = fs::path(HSDPM_TEST_PLUGIN_DIR) / "hsdpm_gas_solver_kinsol.so";
+  if (!fs::exists(kinsol)) GTEST_SKIP() << "built without SUNDIALS";
+  auto lib = Library::open(kinsol);
+  hsdpm::plugin::GasSolver solver({lib, lib->models()[0]}, nlohmann::json::object());
+  const hsdpm::gas::GasGrid grid(8, 12, 0.08, 0.12, 0.004);
+  const hsdpm::gas::GasProperties props;
+  hsdpm::gas::GasFields fields(grid);
+  hsdpm::gas::set_hydrostatic_at_rest(grid, props, fields);
+  hsdpm::gas::Inlet inlet;
+  inlet.background = hsdpm::gas::TimeTable(0.5);
+  hsdpm::gas::GasBoundary boundary(grid, props, inlet);
+  solver.setup(grid.abi());
+  hsdpm::simulation::GasStepper stepper(solver, grid, fields, boundary);
+  const double dt = 1e-4;
+  for (int k = 0; k < 3; ++k) stepper.advance(k * dt, dt);
+  std::vector<unsigned char> at_start, after, put_back;
+  solver.save_state(at_start);
+  const std::vector<double> p_at_start = fields.p;
+  stepper.advance(3 * dt, dt);
+  solver.save_state(after);
+  ASSERT_NE(after, at_start) << "the step changed the solver's state (its Newton iterations since the set-up)";
+  stepper.restore_step_start(true);
+  solver.save_state(put_back);
+  EXPECT_EQ(put_back, at_start);
+  EXPECT_EQ(fields.p, p_at_start);
 }
 
 TEST(Loader, FileNotFound) {

@@ -221,6 +221,73 @@ TEST(GasParametersKinsol, NonConvergenceAsksForASmallerStepAndLeavesFieldsUnchan
   EXPECT_GT(report.outer_iterations, 1u);
   EXPECT_GT(report.linear_iterations, 0u);
 }
+
+// The state entry (ABI 1.2): kinsol's state after some steps, restored into a fresh instance,
+// makes its next steps bit for bit those of the instance that saved it; a fresh instance without
+// it (which sets up a new preconditioner) takes other ones. Blobs of another grid, truncated or
+// with bytes left over are refused with a message, and a refused instance still steps.
+std::vector<unsigned char> saved_state(const GasSolverHandle& solver) {
+  char buf[512] = {};
+  hsdpm_error err = {buf, sizeof buf, 0};
+  size_t size = 0;
+  EXPECT_EQ(solver.ops().state_size(solver.get(), &size, &err), HSDPM_OK) << buf;
+  std::vector<unsigned char> blob(size);
+  EXPECT_EQ(solver.ops().save_state(solver.get(), blob.data(), blob.size(), &err), HSDPM_OK) << buf;
+  return blob;
+}
+std::pair<hsdpm_status, std::string> restored(GasSolverHandle& solver, const std::vector<unsigned char>& blob) {
+  char buf[512] = {};
+  hsdpm_error err = {buf, sizeof buf, 0};
+  const hsdpm_status status = solver.ops().restore_state(solver.get(), blob.data(), blob.size(), &err);
+  return {status, buf};
+}
+
+TEST(GasParametersKinsol, TheStateEntryRestoresTheSameSteps) {
+  const json params = hsdpm::test::params_with(kinsol());
+  GasCase gc = violent_jet_into_bed();
+  for (int i = 0; i < gc.nx(); ++i) gc.inlet_v[i] = (i == 3 || i == 4) ? 2.0 : 0.5;
+  GasSolverHandle saver(kinsol(), params);
+  ASSERT_NE(saver.ops().state_size, nullptr);
+  ASSERT_EQ(saver.setup(gc), HSDPM_OK);
+  double t = 0.0;
+  const double dt = 1e-4;
+  for (int k = 0; k < 3; ++k, t += dt) ASSERT_EQ(saver.advance(gc, t, dt), HSDPM_OK) << saver.last_message();
+  const std::vector<unsigned char> blob = saved_state(saver);
+  EXPECT_EQ(saved_state(saver), blob) << "saving changes nothing";
+  GasCase resumed = gc, fresh = gc;
+  GasSolverHandle restorer(kinsol(), params), afresh(kinsol(), params);
+  ASSERT_EQ(restorer.setup(resumed), HSDPM_OK);
+  ASSERT_EQ(afresh.setup(fresh), HSDPM_OK);
+  const auto [status, message] = restored(restorer, blob);
+  ASSERT_EQ(status, HSDPM_OK) << message;
+  EXPECT_EQ(saved_state(restorer), blob) << "the restored instance saves the same state";
+  for (int k = 0; k < 5; ++k, t += dt) {
+    ASSERT_EQ(saver.advance(gc, t, dt), HSDPM_OK);
+    ASSERT_EQ(restorer.advance(resumed, t, dt), HSDPM_OK);
+    ASSERT_EQ(afresh.advance(fresh, t, dt), HSDPM_OK);
+  }
+  EXPECT_TRUE(resumed.p == gc.p && resumed.rho_g == gc.rho_g && resumed.u == gc.u && resumed.v == gc.v);
+  EXPECT_FALSE(fresh.p == gc.p && fresh.u == gc.u && fresh.v == gc.v)
+      << "without the state the steps differ (else this test would not see a missing restore)";
+
+  GasCase other(6, 12, 0.06, 0.12);
+  GasSolverHandle elsewhere(kinsol(), params);
+  ASSERT_EQ(elsewhere.setup(other), HSDPM_OK);
+  const auto [grid_status, grid_message] = restored(elsewhere, blob);
+  EXPECT_EQ(grid_status, HSDPM_E_BAD_ARGUMENT);
+  EXPECT_EQ(grid_message, "restore_state: the saved state is of a 8 x 12 grid, this one is 6 x 12");
+  EXPECT_EQ(elsewhere.advance(other, 0.0, dt), HSDPM_OK) << "as after setup()";
+  GasSolverHandle damaged(kinsol(), params);
+  ASSERT_EQ(damaged.setup(gc), HSDPM_OK);
+  const auto [cut_status, cut_message] = restored(damaged, {blob.begin(), blob.end() - 8});
+  EXPECT_EQ(cut_status, HSDPM_E_BAD_ARGUMENT);
+  EXPECT_EQ(cut_message, "restore_state: the saved state is truncated");
+  std::vector<unsigned char> longer = blob;
+  longer.push_back(0);
+  const auto [long_status, long_message] = restored(damaged, longer);
+  EXPECT_EQ(long_status, HSDPM_E_BAD_ARGUMENT);
+  EXPECT_EQ(long_message, "restore_state: 1 bytes after the end of the saved state (damaged, or another layout)");
+}
 #endif
 
 }  // namespace
