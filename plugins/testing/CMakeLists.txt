@@ -46,6 +46,12 @@ hsdpm_add_plugin(hsdpm_fixture_throwing NO_INSTALL SOURCES throwing_plugin.cpp
 hsdpm_add_plugin(hsdpm_fixture_fake_gas_solver C NO_INSTALL SOURCES fake_gas_solver.c
                  OUTPUT_DIRECTORY "${HSDPM_FIXTURE_PLUGIN_DIR}")
 target_link_libraries(hsdpm_fixture_fake_gas_solver PRIVATE m)
+# The same with part of the ABI 1.2 state entry (save_state only), which the loader refuses; in a
+# folder of its own (the scans of the fixture folder count their refusals).
+hsdpm_add_plugin(hsdpm_fixture_partial_state C NO_INSTALL SOURCES fake_gas_solver.c
+                 OUTPUT_DIRECTORY "${HSDPM_FIXTURE_PLUGIN_DIR}/partial_state")
+target_compile_definitions(hsdpm_fixture_partial_state PRIVATE FAKE_PARTIAL_STATE)
+target_link_libraries(hsdpm_fixture_partial_state PRIVATE m)
 
 # A library that crashes in its entry point (SIGSEGV), in a folder of its own: discovery refuses it
 # after a trial load in a child process, and every other plugin and command keeps working.

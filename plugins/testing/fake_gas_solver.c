@@ -21,10 +21,16 @@
 
 #include "hsdpm/abi/hsdpm_gas_solver.h"
 
+#ifndef FAKE_PARTIAL_STATE
 #undef HSDPM_ABI_MINOR
 #define HSDPM_ABI_MINOR 1u
 /* The size of hsdpm_gas_solver_ops in the ABI 1.1 headers. */
-#define FAKE_OPS_V11_SIZE ((uint32_t)offsetof(hsdpm_gas_solver_ops, state_size))
+#define FAKE_OPS_SIZE ((uint32_t)offsetof(hsdpm_gas_solver_ops, state_size))
+#else
+/* -DFAKE_PARTIAL_STATE: an ABI 1.2 table with save_state but not state_size and restore_state,
+ * which the loader refuses (tests/abi/test_loader.cpp). */
+#define FAKE_OPS_SIZE ((uint32_t)sizeof(hsdpm_gas_solver_ops))
+#endif
 
 struct hsdpm_instance {
   double pressure_rate, max_dt, fail_after;
@@ -131,9 +137,22 @@ static hsdpm_status fake_advance(hsdpm_instance* self, double t, double dt, cons
   return HSDPM_OK;
 }
 
+#ifdef FAKE_PARTIAL_STATE
+static hsdpm_status fake_save_state(const hsdpm_instance* self, void* buf, size_t size, hsdpm_error* err) {
+  (void)self;
+  (void)buf;
+  (void)size;
+  (void)err;
+  return HSDPM_OK;
+}
+#define FAKE_SAVE_STATE fake_save_state
+#else
+#define FAKE_SAVE_STATE NULL
+#endif
+
 static const hsdpm_gas_solver_ops fake_ops = {
-    {(uint32_t)HSDPM_TYPE_GAS_SOLVER_OPS, FAKE_OPS_V11_SIZE, (uint16_t)HSDPM_ABI_MAJOR, (uint16_t)HSDPM_ABI_MINOR, 0u},
-    fake_setup, fake_advance, NULL, NULL, NULL};
+    {(uint32_t)HSDPM_TYPE_GAS_SOLVER_OPS, FAKE_OPS_SIZE, (uint16_t)HSDPM_ABI_MAJOR, (uint16_t)HSDPM_ABI_MINOR, 0u},
+    fake_setup, fake_advance, NULL, FAKE_SAVE_STATE, NULL};
 
 static const hsdpm_model fake_model = {
     HSDPM_HEADER_INIT(hsdpm_model, HSDPM_TYPE_MODEL),

@@ -83,6 +83,14 @@ TEST(Loader, AGasSolverOfAbi11LoadsWithoutTheStateEntry) {
   EXPECT_FALSE(solver.has_state());
 }
 
+TEST(Loader, PartOfTheGasSolverStateEntryIsRefused) {
+  const fs::path partial = fs::path(HSDPM_TEST_FIXTURE_DIR) / "partial_state" / "hsdpm_fixture_partial_state.so";
+  EXPECT_EQ(refusal_of(partial),
+            "plugin [" + partial.string() +
+                "] (library 'fake_gas_solver'), model 'fake_gas_solver': missing required function "
+                "gas_solver.state_size (the state entry is all three or none)");
+}
+
 TEST(Loader, TheKinsolGasSolverHasTheStateEntry) {
   const fs::path kinsol = fs::path(HSDPM_TEST_PLUGIN_DIR) / "hsdpm_gas_solver_kinsol.so";
   if (!fs::exists(kinsol)) GTEST_SKIP() << "built without SUNDIALS";
