@@ -120,12 +120,6 @@ const std::vector<uint64_t>& CheckpointData::counts_at(const std::string& name) 
   return it->second;
 }
 
-const std::vector<unsigned char>& CheckpointData::bytes_at(const std::string& name) const {
-  const auto it = bytes.find(name);
-  if (it == bytes.end()) throw RunError("the checkpoint has no array " + name);
-  return it->second;
-}
-
 void write_checkpoint(const fs::path& file, const CheckpointData& data) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // failures are reported as errors, not printed
   const fs::path tmp = file.string() + ".tmp", prev = file.string() + ".prev";

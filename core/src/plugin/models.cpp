@@ -369,7 +369,8 @@ GasSolver::GasSolver(ModelEntry entry, const nlohmann::json& params)
                ops_->save_state != nullptr && ops_->restore_state != nullptr;
   setup_site_ = instance_.call_site("setup");
   advance_site_ = instance_.call_site("advance");
-  state_site_ = instance_.call_site("save_state or restore_state");
+  save_site_ = instance_.call_site("save_state");
+  restore_site_ = instance_.call_site("restore_state");
 }
 
 void GasSolver::setup(const hsdpm_gas_grid& grid) {
@@ -403,13 +404,13 @@ void GasSolver::save_state(std::vector<unsigned char>& blob) const {
   size_t size = 0;
   hsdpm_status status;
   {
-    const InFlight call(state_site_);
+    const InFlight call(save_site_);
     status = ops_->state_size(instance_.get(), &size, &error.err);
   }
   if (status < 0) fail(instance_, "state_size", status, error);
   blob.resize(size);
   {
-    const InFlight call(state_site_);
+    const InFlight call(save_site_);
     status = ops_->save_state(instance_.get(), blob.data(), blob.size(), &error.err);
   }
   if (status < 0) fail(instance_, "save_state", status, error);
@@ -420,7 +421,7 @@ void GasSolver::restore_state(const std::vector<unsigned char>& blob) {
   ErrorBuffer error;
   hsdpm_status status;
   {
-    const InFlight call(state_site_);
+    const InFlight call(restore_site_);
     status = ops_->restore_state(instance_.get(), blob.data(), blob.size(), &error.err);
   }
   if (status < 0) fail(instance_, "restore_state", status, error);

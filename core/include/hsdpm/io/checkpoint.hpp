@@ -38,7 +38,6 @@ struct CheckpointData {
   // The arrays by name; throw RunError naming the checkpoint's array when it is missing.
   const std::vector<double>& doubles_at(const std::string& name) const;
   const std::vector<uint64_t>& counts_at(const std::string& name) const;
-  const std::vector<unsigned char>& bytes_at(const std::string& name) const;
 };
 
 // A double in the JSON state, exactly: its bit pattern as an unsigned integer.

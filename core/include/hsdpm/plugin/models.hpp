@@ -185,7 +185,7 @@ class GasSolver {
   Instance instance_;
   const hsdpm_gas_solver_ops* ops_;
   bool has_state_ = false;
-  CallSite setup_site_, advance_site_, state_site_;
+  CallSite setup_site_, advance_site_, save_site_, restore_site_;
 };
 
 }  // namespace hsdpm::plugin
