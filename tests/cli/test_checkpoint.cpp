@@ -316,11 +316,15 @@ TEST_F(CheckpointTest, ADamagedOrForeignGasSolverStateIsRefused) {
   ASSERT_GT(blob.size(), 1000u) << "the preconditioner's matrices";
   const fs::path kept = dir_ / "checkpoint.kept.h5";
   fs::copy_file(file, kept);
+  const std::string summary_before = slurp(out("split") / "summary.json");
 
   std::string other = blob;
   other[0] = 'X';  // the magic of another plugin
   rewrite_dataset(file, "arrays/gas/solver_state", other);
   EXPECT_EQ(resume("split", "--end-time 0.006"), 2) << err();
+  // A refused resume leaves the run directory as it found it: the run can still be resumed by
+  // the right solver, and its summary still says how it ended.
+  EXPECT_EQ(slurp(out("split") / "summary.json"), summary_before);
   EXPECT_NE(err().find("the gas solver state in the checkpoint (" + std::to_string(blob.size()) +
                        " bytes, written by gas solver 'kinsol' (library 'kinsol_gas' "),
             std::string::npos)

@@ -198,11 +198,14 @@ RunOutcome drive(const config::LoadedCase& loaded, const RunOptions& options,
   } else {
     // What a kill left half-written; checkpoint.h5 and its predecessor stay.
     for (const char* suffix : {".tmp", ".prev.tmp"}) fs::remove(options.out_dir / (std::string(kCheckpoint) + suffix));
-    fs::remove(options.out_dir / "summary.json");
   }
   std::unique_ptr<RunSystem> system;
   try {
     system = make();
+    // Only once the checkpoint has been taken up (a resume can still be refused while the system
+    // is made, e.g. a gas solver state that does not fit) does the old summary go: a refused
+    // resume leaves the directory as it was.
+    if (resume != nullptr) fs::remove(options.out_dir / "summary.json");
   } catch (const plugin::PluginFault& e) {
     // A plugin's fault before the first step (a size distribution's diameters at placement): there
     // is no system to summarize, nor state to save.
