@@ -109,6 +109,19 @@ TEST(PluginsCheck, AGasSolverThatStirsAQuiescentFieldFails) {
   EXPECT_NE(line_of(r.out, "gas_jet_step").find("ok"), std::string::npos) << r.out;
 }
 
+TEST(PluginsCheck, AGasSolverWhoseStateLeavesSomethingOutFails) {
+  const Result r = hsdpm("plugins check " + fixture("forgetful_gas"));
+  EXPECT_EQ(r.status, 1) << r.out << r.err;
+  const std::string line = line_of(r.out, "gas_state");
+  EXPECT_NE(line.find("FAIL"), std::string::npos) << r.out;
+  EXPECT_NE(line.find("3 steps after a save, a fresh instance given that state (4 bytes) and the same fields differs "
+                      "from the instance that saved it: v["),
+            std::string::npos)
+      << line;
+  for (const char* passing : {"gas_quiescent", "gas_jet_step"})
+    EXPECT_NE(line_of(r.out, passing).find("ok"), std::string::npos) << passing << "\n" << r.out;
+}
+
 TEST(PluginsCheck, ACrashInACheckIsReportedAndTheCommandGoesOn) {
   const Result r = hsdpm("plugins check " + fixture("crash_drag") + " --json");
   EXPECT_EQ(r.status, 1) << r.out << r.err;

@@ -7,6 +7,7 @@ set(check_fixtures
   out_of_window:CHECK_OUT_OF_WINDOW
   wrong_cdf:CHECK_WRONG_CDF
   drifting_gas:CHECK_DRIFTING_GAS
+  forgetful_gas:CHECK_FORGETFUL_GAS
   crash_drag:CHECK_CRASH)
 foreach(variant IN LISTS check_fixtures)
   string(REPLACE ":" ";" parts "${variant}")

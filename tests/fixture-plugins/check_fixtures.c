@@ -10,6 +10,8 @@
  *                        samples do not (the Kolmogorov-Smirnov test)
  *   CHECK_DRIFTING_GAS   a gas solver that lets the gas creep upwards at 1 mm/s per step with
  *                        nothing driving it (a sign error in a source term)
+ *   CHECK_FORGETFUL_GAS  a gas solver whose steps depend on how many it has taken, a count its
+ *                        saved state leaves out (a resumed run would restart it)
  *   CHECK_CRASH          a drag law that dereferences NULL on batches of more than 1000 particles
  * Each has no parameters and is otherwise correct: the checks that fail are those its mistake
  * breaks (the out-of-window sampler also has the wrong mean, the energy-gaining model also ignores
@@ -18,6 +20,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "hsdpm/abi/hsdpm_collision.h"
 #include "hsdpm/abi/hsdpm_drag.h"
@@ -25,7 +28,7 @@
 #include "hsdpm/abi/hsdpm_size_distribution.h"
 
 struct hsdpm_instance {
-  int unused;
+  int steps; /* CHECK_FORGETFUL_GAS: the steps taken since setup */
 };
 
 static hsdpm_status fixture_create(const hsdpm_host* host, const char* params_json, size_t params_len,
@@ -202,6 +205,79 @@ static hsdpm_status fixture_advance(hsdpm_instance* self, double t, double dt, c
 }
 static const hsdpm_gas_solver_ops fixture_ops = {HSDPM_HEADER_INIT(hsdpm_gas_solver_ops, HSDPM_TYPE_GAS_SOLVER_OPS),
                                                  fixture_setup, fixture_advance, NULL, NULL, NULL};
+#define FIXTURE_KIND HSDPM_KIND_GAS_SOLVER
+#endif
+
+#ifdef CHECK_FORGETFUL_GAS
+static const char forgetful_magic[4] = {'F', 'G', 'T', '1'};
+static void say(hsdpm_error* err, const char* text) {
+  size_t n = strlen(text);
+  if (err == NULL || err->buf == NULL || err->capacity == 0) return;
+  err->length = n;
+  if (n >= err->capacity) n = err->capacity - 1;
+  memcpy(err->buf, text, n);
+  err->buf[n] = '\0';
+}
+static hsdpm_status fixture_setup(hsdpm_instance* self, const hsdpm_gas_grid* grid, hsdpm_error* err) {
+  (void)grid;
+  (void)err;
+  self->steps = 0;
+  return HSDPM_OK;
+}
+/* Pressure and density stay; every interior y-face velocity becomes the mean inflow, 0.1% more
+ * with every step taken (a ramp it counts itself): at rest without inflow, moving with a jet. */
+static hsdpm_status fixture_advance(hsdpm_instance* self, double t, double dt, const hsdpm_gas_grid* grid,
+                                    hsdpm_gas_fields* fields, const hsdpm_gas_coupling* coupling,
+                                    const hsdpm_gas_boundary* boundary, hsdpm_gas_step_report* report, hsdpm_error* err) {
+  uint32_t i, j;
+  double mean = 0.0;
+  (void)t;
+  (void)dt;
+  (void)coupling;
+  (void)err;
+  for (i = 0; i < grid->nx; ++i) mean += boundary->inlet_v[i] / grid->nx;
+  self->steps += 1;
+  for (j = 1; j < grid->ny; ++j)
+    for (i = 0; i < grid->nx; ++i) fields->v[(i + 1) + j * (grid->nx + 2)] = mean * (1.0 + 1e-3 * self->steps);
+  report->outer_iterations = 1;
+  report->mass_residual = 0.0;
+  return HSDPM_OK;
+}
+/* The mistake: the state is a magic number alone, without the step count. */
+static hsdpm_status fixture_state_size(const hsdpm_instance* self, size_t* size, hsdpm_error* err) {
+  (void)self;
+  (void)err;
+  *size = sizeof forgetful_magic;
+  return HSDPM_OK;
+}
+static hsdpm_status fixture_save_state(const hsdpm_instance* self, void* buf, size_t size, hsdpm_error* err) {
+  size_t k;
+  (void)self;
+  (void)err;
+  if (size < sizeof forgetful_magic) return HSDPM_E_BAD_ARGUMENT;
+  for (k = 0; k < sizeof forgetful_magic; ++k) ((char*)buf)[k] = forgetful_magic[k];
+  return HSDPM_OK;
+}
+static hsdpm_status fixture_restore_state(hsdpm_instance* self, const void* buf, size_t size, hsdpm_error* err) {
+  size_t k;
+  (void)self;
+  if (size != sizeof forgetful_magic) {
+    say(err, "the state must be 4 bytes");
+    return HSDPM_E_BAD_ARGUMENT;
+  }
+  for (k = 0; k < sizeof forgetful_magic; ++k)
+    if (((const char*)buf)[k] != forgetful_magic[k]) {
+      say(err, "not a state of this fixture");
+      return HSDPM_E_BAD_ARGUMENT;
+    }
+  return HSDPM_OK;
+}
+static const hsdpm_gas_solver_ops fixture_ops = {HSDPM_HEADER_INIT(hsdpm_gas_solver_ops, HSDPM_TYPE_GAS_SOLVER_OPS),
+                                                 fixture_setup,
+                                                 fixture_advance,
+                                                 fixture_state_size,
+                                                 fixture_save_state,
+                                                 fixture_restore_state};
 #define FIXTURE_KIND HSDPM_KIND_GAS_SOLVER
 #endif
 

@@ -14,4 +14,12 @@ inline std::string number_text(double x) {
   return buffer;
 }
 
+// Seventeen significant digits: every double written so that it reads back as itself, for
+// messages about values that differ in their last bits.
+inline std::string exact_number_text(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", x);
+  return buffer;
+}
+
 }  // namespace hsdpm

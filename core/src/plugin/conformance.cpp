@@ -9,9 +9,10 @@
 #include <cstring>
 #include <sstream>
 
-#include "hsdpm/schema/schema.hpp"
 #include "hsdpm/plugin/models.hpp"
+#include "hsdpm/schema/schema.hpp"
 #include "hsdpm/sdk/gas_grid_index.hpp"
+#include "hsdpm/text.hpp"
 
 namespace hsdpm::plugin::conformance {
 
@@ -19,11 +20,7 @@ namespace {
 
 using json = nlohmann::json;
 
-std::string num(double x) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof(buffer), "%.6g", x);
-  return buffer;
-}
+std::string num(double x) { return number_text(x); }
 
 std::string vec(const double* v, int n = 3) {
   std::string out = "(";
@@ -828,16 +825,22 @@ Verdict check_gas_quiescent(const ModelEntry& e, const json& params) {
   return v;
 }
 
-Verdict check_gas_jet_step(const ModelEntry& e, const json& params) {
-  // A bed (eps 0.45 below, 1 above) with a jet: one step of 1e-4 s succeeds, every field stays
-  // finite (ghosts included) with p, rho_g > 0, and the gas moves.
-  GasSolver solver(e, params);
+// A bed (eps 0.45 below, 1 above) under gravity with a jet of 2.5 m/s into a background of 0.5 m/s.
+GasBox jet_into_bed() {
   GasBox box(6, 10, 0.06, 0.1);
   box.bed();
   box.boundary.gravity[1] = -9.81;
   std::fill(box.inlet_v.begin(), box.inlet_v.end(), 0.5);
   box.inlet_v[2] = box.inlet_v[3] = 2.5;
   for (int i = 0; i < box.nx(); ++i) box.v[box.fy(i, 0)] = box.inlet_v[i] / box.eps[box.c(i, 0)];
+  return box;
+}
+
+Verdict check_gas_jet_step(const ModelEntry& e, const json& params) {
+  // One step of 1e-4 s with a jet into a bed succeeds, every field stays finite (ghosts included)
+  // with p, rho_g > 0, and the gas moves.
+  GasSolver solver(e, params);
+  GasBox box = jet_into_bed();
   solver.setup(box.grid);
   hsdpm_gas_fields f = box.fields();
   const hsdpm_gas_coupling c = box.coupling();
@@ -855,6 +858,83 @@ Verdict check_gas_jet_step(const ModelEntry& e, const json& params) {
   Verdict v;
   v.notes.push_back("one step with a jet: " + std::to_string(report.outer_iterations) + " iterations, mass residual " +
                     num(report.mass_residual));
+  return v;
+}
+
+// Steps `box` on with `solver` from step `first`; "" or what went wrong.
+std::string advance_steps(GasSolver& solver, GasBox& box, int first, int count, double dt) {
+  for (int step = first; step < first + count; ++step) {
+    hsdpm_gas_fields f = box.fields();
+    const hsdpm_gas_coupling c = box.coupling();
+    const hsdpm_gas_boundary b = box.bound();
+    hsdpm_gas_step_report report = fresh_report();
+    const hsdpm_status status = solver.advance(step * dt, dt, box.grid, f, c, b, report);
+    if (status != HSDPM_OK)
+      return "step " + std::to_string(step) + " with a jet into a bed returned status " + std::to_string(status) + " (" +
+             hsdpm_status_message(status) + ")";
+  }
+  return "";
+}
+
+Verdict check_gas_state(const ModelEntry& e, const json& params) {
+  // What a resumed run relies on (docs/running.md, "Checkpoints and resuming"): a fresh instance
+  // given the state an instance saved, and the same fields, continues as that instance does, bit
+  // for bit; saving does not change the instance; a truncated state is refused, not half-used.
+  GasSolver first(e, params);
+  Verdict v;
+  if (!first.has_state()) {
+    v.notes.push_back("no state entry: each step depends on its arguments alone (nothing to check)");
+    return v;
+  }
+  constexpr int kBefore = 3, kAfter = 3;
+  constexpr double kDt = 1e-4;
+  GasBox box = jet_into_bed();
+  first.setup(box.grid);
+  if (std::string bad = advance_steps(first, box, 0, kBefore, kDt); !bad.empty()) return fail(bad);
+  std::vector<unsigned char> state, again;
+  first.save_state(state);
+  first.save_state(again);
+  if (again != state)
+    return fail("two saves of one state differ (" + std::to_string(state.size()) + " and " + std::to_string(again.size()) +
+                " bytes): a save must not change the instance, nor depend on anything but its state");
+  GasBox resumed = box;
+  if (std::string bad = advance_steps(first, box, kBefore, kAfter, kDt); !bad.empty()) return fail(bad);
+  GasSolver second(e, params);
+  second.setup(resumed.grid);
+  try {
+    second.restore_state(state);
+  } catch (const std::exception& error) {
+    return fail("a fresh instance refused the state an instance of the same parameters and grid saved: " +
+                std::string(error.what()));
+  }
+  if (std::string bad = advance_steps(second, resumed, kBefore, kAfter, kDt); !bad.empty()) return fail(bad);
+  const std::pair<const char*, const std::vector<double>*> fields[][2] = {
+      {{"p", &box.p}, {"p", &resumed.p}}, {{"rho_g", &box.rho_g}, {"rho_g", &resumed.rho_g}},
+      {{"u", &box.u}, {"u", &resumed.u}}, {{"v", &box.v}, {"v", &resumed.v}}};
+  for (const auto& [ran, restored] : fields)
+    for (size_t i = 0; i < ran.second->size(); ++i)
+      if (std::memcmp(&(*ran.second)[i], &(*restored.second)[i], sizeof(double)) != 0)
+        return fail(std::to_string(kAfter) + " steps after a save, a fresh instance given that state (" +
+                    std::to_string(state.size()) + " bytes) and the same fields differs from the instance that saved it: " +
+                    ran.first + "[" + std::to_string(i) + "] = " + exact_number_text((*restored.second)[i]) +
+                    " instead of " + exact_number_text((*ran.second)[i]) + " (the state leaves out something the steps depend on)");
+  if (!state.empty()) {
+    GasSolver third(e, params);
+    third.setup(box.grid);
+    const std::vector<unsigned char> truncated(state.begin(), state.begin() + std::ptrdiff_t(state.size() / 2));
+    bool refused = false;
+    try {
+      third.restore_state(truncated);
+    } catch (const std::exception&) {
+      refused = true;
+    }
+    if (!refused)
+      return fail("a truncated state (" + std::to_string(truncated.size()) + " of its " + std::to_string(state.size()) +
+                  " bytes) was accepted; it must be refused with a message");
+  }
+  v.notes.push_back("a state of " + std::to_string(state.size()) + " bytes after " + std::to_string(kBefore) +
+                    " steps: a fresh instance given it continues bit for bit over " + std::to_string(kAfter) +
+                    " steps; a truncated one is refused");
   return v;
 }
 
@@ -897,6 +977,8 @@ const std::vector<Check>& checks_for(hsdpm_kind kind) {
   static const std::vector<Check> gas = with_common({
       {"gas_quiescent", "a quiescent field stays quiescent", check_gas_quiescent},
       {"gas_jet_step", "a step with a jet into a bed succeeds and leaves every field finite, p > 0", check_gas_jet_step},
+      {"gas_state", "a saved state continues bit for bit in a fresh instance; saving changes nothing; a truncated state is refused",
+       check_gas_state},
   });
   static const std::vector<Check> none = common_checks();
   switch (kind) {
