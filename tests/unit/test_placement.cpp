@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -122,6 +123,123 @@ long first_outside(const Particles& p, double x0, double y0, double x1, double y
     }
   }
   return -1;
+}
+
+// --- random sequential deposition ------------------------------------------------------------
+
+// Whether disk i of a deposited bed is held against gravity by what it touches (gap below
+// `touch` of the sum of radii, of the radius at a wall or the floor): the floor, or a disk and a
+// wall, or two disks whose contact normals have the upward vertical between them; plus the disk
+// may be wedged (then two disks on one side, both below its centre, and neither lets it roll).
+// Returns "" or what is wrong.
+std::string unsupported(const Particles& p, size_t i, double x0, double x1, double y0, double touch) {
+  const double r = p.radius[i];
+  if (p.r[1][i] - r - y0 < touch * r) return "";
+  std::vector<std::array<double, 2>> normals;
+  if (p.r[0][i] - r - x0 < touch * r) normals.push_back({1.0, 0.0});
+  if (x1 - p.r[0][i] - r < touch * r) normals.push_back({-1.0, 0.0});
+  for (size_t j = 0; j < p.size(); ++j) {
+    if (j == i) continue;
+    const double dx = p.r[0][i] - p.r[0][j], dy = p.r[1][i] - p.r[1][j];
+    const double contact = p.radius[i] + p.radius[j];
+    const double dist = std::hypot(dx, dy);
+    if (dist - contact < touch * contact) normals.push_back({dx / dist, dy / dist});
+  }
+  for (size_t a = 0; a < normals.size(); ++a) {
+    for (size_t b = a + 1; b < normals.size(); ++b) {
+      const auto& u = normals[a];
+      const auto& v = normals[b];
+      const double uv = u[0] * v[1] - u[1] * v[0];
+      if (uv == 0.0) continue;
+      if (-v[0] / uv >= -1e-9 && u[0] / uv >= -1e-9) return "";
+    }
+  }
+  return "disk " + std::to_string(i) + " at (" + std::to_string(p.r[0][i]) + ", " + std::to_string(p.r[1][i]) + ") has " +
+         std::to_string(normals.size()) + " contacts and no stable pair";
+}
+
+json deposit(json region = nullptr) {
+  json placement = {{"method", "deposit"}};
+  if (!region.is_null()) placement["region"] = region;
+  return placement;
+}
+
+// Solids area fraction of the disk centres in [y0, y1] over a width w.
+double band_fraction(const Particles& p, double w, double y0, double y1) {
+  double area = 0.0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (p.r[1][i] >= y0 && p.r[1][i] < y1) area += M_PI * p.radius[i] * p.radius[i];
+  }
+  return area / (w * (y1 - y0));
+}
+
+TEST(DepositPlacement, EveryDiskRestsOnTheFloorAWallOrTwoDisksWithoutOverlap) {
+  // The small bubble bed of tests/cli/test_settle.cpp: 2,000 x 850 um in 0.04 m.
+  const Particles p = place(make_case(2000, 0.04, 0.08, deposit()), uniform(850e-6));
+  ASSERT_EQ(p.size(), 2000u);
+  EXPECT_EQ(first_overlap(p), "");
+  EXPECT_EQ(first_outside(p, 0, 0, 0.04, 0.08), -1);
+  size_t on_floor = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    ASSERT_EQ(unsupported(p, i, 0.0, 0.04, 0.0, 1e-6), "");
+    on_floor += p.r[1][i] - p.radius[i] < 1e-6 * p.radius[i];
+    ASSERT_EQ(p.v[0][i], 0.0);
+    ASSERT_EQ(p.v[1][i], 0.0);
+  }
+  // A dense bed: its lowest row is nearly full (47 disks fit side by side), the packing in the
+  // body of the bed is that of 2D random sequential deposition with rolling (about 0.82 for equal
+  // disks; docs/model.md), and its top, about 2,000 / (0.04 m x 0.82) disk areas, near 3.3 cm.
+  EXPECT_GE(on_floor, 30u);
+  const double fraction = band_fraction(p, 0.04, 0.002, 0.02);
+  EXPECT_GT(fraction, 0.78);
+  EXPECT_LT(fraction, hsdpm::kDensestDiskPacking);
+  const double top = *std::max_element(p.r[1].begin(), p.r[1].end());
+  EXPECT_GT(top, 0.028);
+  EXPECT_LT(top, 0.038);
+}
+
+TEST(DepositPlacement, PolydisperseBedHonoursTheRegionAndTheSeed) {
+  json region = {{0.01, 0.02}, {0.14, 0.4}};
+  const auto sizes = lognormal();
+  const Particles a = place(make_case(1500, 0.15, 0.5, deposit(region)), sizes);
+  EXPECT_EQ(a.d, sizes.sample(1, 0, 0, 1500));
+  EXPECT_EQ(first_overlap(a), "");
+  EXPECT_EQ(first_outside(a, 0.01, 0.02, 0.14, 0.5), -1);
+  for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(unsupported(a, i, 0.01, 0.14, 0.02, 1e-6), "");
+  const Particles b = place(make_case(1500, 0.15, 0.5, deposit(region)), sizes);
+  EXPECT_EQ(a.r[0], b.r[0]);  // bit for bit
+  EXPECT_EQ(a.r[1], b.r[1]);
+  const Particles c = place(make_case(1500, 0.15, 0.5, deposit(region), 0.0, 2), sizes);
+  EXPECT_NE(a.r[0], c.r[0]);
+}
+
+TEST(DepositPlacement, FortyThousandSmallParticlesAreFast) {
+  // The paper's bubble bed: 40,000 x 850 um in 0.2 m. O(N): a fraction of a second in a Release build.
+  const auto t0 = std::chrono::steady_clock::now();
+  const Particles p = place(make_case(40000, 0.2, 0.3, deposit()), uniform(850e-6));
+  const double t = seconds_since(t0);
+  std::printf("[ info ] 40,000 x 850 um deposited in %.4f s, top %.4f m\n", t,
+              *std::max_element(p.r[1].begin(), p.r[1].end()));
+  EXPECT_LT(t, 5.0);
+  EXPECT_EQ(first_overlap_sweep(p), "");
+  EXPECT_EQ(first_outside(p, 0, 0, 0.2, 0.3), -1);
+}
+
+TEST(DepositPlacement, ImpossibleRequestsAreClearErrors) {
+  // More than fit below the region's top.
+  std::string message = error_of(make_case(4000, 0.04, 0.08, deposit({{0, 0}, {0.04, 0.05}})), uniform(850e-6));
+  EXPECT_EQ(message.rfind("particles.count: 4000 particles do not fit in the region", 0), 0u) << message;
+  // A periodic direction (no walls) and gravity not along -y.
+  json c = make_case(100, 0.04, 0.08, deposit());
+  c["domain"]["periodic"] = {true, false};
+  message = error_of(c, uniform(850e-6));
+  EXPECT_NE(message.find("particles.placement.method: \"deposit\" needs walls"), std::string::npos) << message;
+  c = make_case(100, 0.04, 0.08, deposit());
+  c["gravity"] = {1.0, -9.81};
+  message = error_of(c, uniform(850e-6));
+  EXPECT_NE(message.find("gravity, which must point along -y"), std::string::npos) << message;
+  message = error_of(make_case(10, 0.04, 0.08, deposit({{0, 0}, {0.0005, 0.05}})), uniform(850e-6));
+  EXPECT_NE(message.find("particles.placement.region"), std::string::npos) << message;
 }
 
 // --- random loose packing ---------------------------------------------------------------------

@@ -87,6 +87,7 @@ void check_placement(json& placement, const json& domain, const fs::path& base_d
   only_for("path", "file");
   only_for("spacing", "lattice");
   only_for("arrangement", "lattice");
+  only_for("gap", "deposit");
   if (method == "file") {
     if (placement.contains("region")) {
       add(out, where + ".region", "not used with method \"file\" (the file gives the positions)");
@@ -100,6 +101,7 @@ void check_placement(json& placement, const json& domain, const fs::path& base_d
     placement["path"] = file.string();
     return;
   }
+  if (method == "deposit" && !placement.contains("gap")) placement["gap"] = 0.0;
   if (method == "lattice") {
     if (!placement.contains("spacing")) placement["spacing"] = nullptr;
     if (!placement.contains("arrangement")) placement["arrangement"] = "square";

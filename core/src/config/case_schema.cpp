@@ -81,13 +81,13 @@ const char* const kCaseSchema = R"json(
           "description": "Initial positions of the particles.",
           "properties": {
             "method": {
-              "type": "string", "enum": ["random", "lattice", "file"], "default": "random",
-              "description": "\"random\": non-overlapping random loose packing in the region; \"lattice\": regular rows filling the region from its bottom-left corner; \"file\": positions read from a CSV file."
+              "type": "string", "enum": ["random", "lattice", "deposit", "file"], "default": "random",
+              "description": "\"random\": non-overlapping random loose packing in the region; \"lattice\": regular rows filling the region from its bottom-left corner; \"deposit\": a dense bed at rest on the region's floor, built geometrically (random sequential deposition: each particle, in turn, falls straight down from a random x and rolls down the particles below to a stable rest on two of them, a wall or the floor; no collisions; gravity along -y, no periodic direction; docs/model.md \"Preparing the bed\"); \"file\": positions read from a CSV file."
             },
             "region": {
               "type": "array", "minItems": 2, "maxItems": 2, "x-units": "m",
               "items": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2},
-              "description": "Rectangle [[x0, y0], [x1, y1]] (bottom-left, top-right) inside the domain that holds the particle centres (methods random and lattice). Default: the whole domain (filled in by hsdpm)."
+              "description": "Rectangle [[x0, y0], [x1, y1]] (bottom-left, top-right) inside the domain that holds the particle centres (methods random, lattice and deposit: a deposit fills it from its bottom edge, between its sides, and must not rise above its top). Default: the whole domain (filled in by hsdpm)."
             },
             "spacing": {
               "type": ["number", "null"], "exclusiveMinimum": 0, "x-units": "m",
@@ -96,6 +96,10 @@ const char* const kCaseSchema = R"json(
             "arrangement": {
               "type": "string", "enum": ["square", "hexagonal"],
               "description": "Lattice arrangement (method lattice; default \"square\"): square rows, or rows shifted by half a spacing and 0.866 spacing apart."
+            },
+            "gap": {
+              "type": "number", "minimum": 0, "maximum": 0.5, "x-units": "1",
+              "description": "Method deposit: the gap left between touching neighbours, and between a particle and a wall or the floor, relative to the sum of their radii (to the radius at a wall): the same packing expanded, so that the bed starts without contacts; 0 (the default, filled in by hsdpm): the disks touch (to 1e-9 relative)."
             },
             "path": {
               "type": "string",

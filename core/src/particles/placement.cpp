@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -77,6 +78,7 @@ struct Setup {
   std::array<bool, kDim> periodic{};
   Box region;
   double v_std = 0.0;
+  Vec gravity{0.0, -9.81};
 };
 
 Setup read_setup(const json& resolved_case) {
@@ -101,6 +103,9 @@ Setup read_setup(const json& resolved_case) {
   }
   if (particles.contains("initial_velocity")) {
     s.v_std = particles["initial_velocity"].value("std", 0.0);
+  }
+  if (resolved_case.contains("gravity")) {
+    for (int k = 0; k < kDim; ++k) s.gravity[k] = resolved_case["gravity"].at(k).get<double>();
   }
   return s;
 }
@@ -344,6 +349,247 @@ void place_lattice(const Setup& s, Particles& p) {
   }
 }
 
+// Random sequential deposition (Visscher and Bolsterli 1972, in 2D; docs/model.md "Preparing the
+// bed"): the disks are dropped one at a time, in index order (the diameters are independent draws,
+// so the order is random), each at a uniformly random x (CounterRng(seed, stream 1, index)). A disk
+// falls straight down until it touches the floor (it rests there) or a disk; on a disk it rolls
+// down that disk's surface, without friction and without inertia, until it touches a wall or the
+// floor (it rests there), or another disk: it rests on the two disks when their contact normals
+// can carry its weight (gravity lies between them), else it rolls on down the new disk. A disk that
+// rolls past the side of its support (its centre level with the support's) falls straight down again.
+// Every disk is placed at rest, kMargin (relative) clear of every other and of the walls, as in the
+// random packing. Geometry is in sqrt and arithmetic only (no trigonometric functions), which IEEE
+// rounds exactly, so the same seed gives the same bed on every machine. A disk looks only at the
+// disks in the grid cells around it, and a fall starts at the top of its columns, so the deposit
+// costs O(N). Limits: gravity along -y, walls on both sides (no periodic direction).
+class DepositGrid {
+ public:
+  DepositGrid(const Box& box, double cell, size_t n) : lo_(box.lo) {
+    for (int k = 0; k < kDim; ++k) {
+      n_[k] = static_cast<int64_t>(std::clamp(std::floor((box.hi[k] - box.lo[k]) / cell), 1.0, 1.0e6));
+      cell_[k] = (box.hi[k] - box.lo[k]) / static_cast<double>(n_[k]);
+    }
+    head_.assign(static_cast<size_t>(n_[0] * n_[1]), kNone);
+    top_.assign(static_cast<size_t>(n_[0]), -1);
+    next_.assign(n, kNone);
+  }
+  int64_t column(double x) const { return std::clamp<int64_t>(static_cast<int64_t>(std::floor((x - lo_[0]) / cell_[0])), 0, n_[0] - 1); }
+  int64_t row(double y) const { return std::clamp<int64_t>(static_cast<int64_t>(std::floor((y - lo_[1]) / cell_[1])), 0, n_[1] - 1); }
+  double row_top(int64_t r) const { return lo_[1] + static_cast<double>(r + 1) * cell_[1]; }
+  int64_t top(int64_t c) const { return top_[static_cast<size_t>(c)]; }
+  int64_t columns() const { return n_[0]; }
+
+  void insert(uint32_t i, const Vec& x) {
+    const int64_t c = column(x[0]), r = row(x[1]);
+    const auto f = static_cast<size_t>(r * n_[0] + c);
+    next_[i] = head_[f];
+    head_[f] = i;
+    top_[static_cast<size_t>(c)] = std::max(top_[static_cast<size_t>(c)], r);
+  }
+  template <class F>
+  void in_cell(int64_t c, int64_t r, F&& f) const {
+    for (uint32_t j = head_[static_cast<size_t>(r * n_[0] + c)]; j != kNone; j = next_[j]) f(j);
+  }
+  // Calls f(j) for every disk whose cell meets the square of half-side reach around x.
+  template <class F>
+  void near(const Vec& x, double reach, F&& f) const {
+    const int64_t c0 = column(x[0] - reach), c1 = column(x[0] + reach);
+    const int64_t r0 = row(x[1] - reach), r1 = row(x[1] + reach);
+    for (int64_t r = r0; r <= r1; ++r)
+      for (int64_t c = c0; c <= c1; ++c) in_cell(c, r, f);
+  }
+
+  static constexpr uint32_t kNone = 0xffffffffu;
+
+ private:
+  Vec lo_{}, cell_{};
+  std::array<int64_t, kDim> n_{};
+  std::vector<uint32_t> head_, next_;
+  std::vector<int64_t> top_;
+};
+
+double cross(const Vec& a, const Vec& b) { return a[0] * b[1] - a[1] * b[0]; }
+double dot(const Vec& a, const Vec& b) { return a[0] * b[0] + a[1] * b[1]; }
+
+// How far a disk rolling from direction u0 (seen from its support's centre) in sense sigma (+1:
+// clockwise, down to the right; -1: counterclockwise, down to the left) has turned on reaching
+// direction u: tan(alpha / 2), which grows with the turned angle alpha from 0 to pi and is exact
+// near 0. Negative for directions just behind u0.
+double turn_key(const Vec& u0, const Vec& u, double sigma) {
+  return sigma * cross(u, u0) / (1.0 + dot(u0, u));
+}
+
+void place_deposit(const Setup& s, Particles& p) {
+  const size_t n = p.size();
+  if (n == 0) return;
+  for (int k = 0; k < kDim; ++k) {
+    if (s.periodic[k]) {
+      throw InputError(std::string("particles.placement.method: \"deposit\" needs walls on both sides and a floor; the domain is periodic in ") +
+                       kAxis[k] + " (use method \"random\")");
+    }
+  }
+  if (!(s.gravity[0] == 0.0 && s.gravity[1] < 0.0)) {
+    throw InputError("particles.placement.method: \"deposit\" drops the particles along gravity, which must point along -y; gravity is [" +
+                     number_text(s.gravity[0]) + ", " + number_text(s.gravity[1]) + "] m/s^2 (use method \"random\")");
+  }
+  const Box& region = s.region;
+  const double d_max = p.largest_diameter();
+  const double r_max = 0.5 * d_max;
+  if (region.hi[0] - region.lo[0] <= d_max * (1.0 + kMargin)) {
+    throw InputError("particles.placement.region: " + region.text() +
+                     " is not wider in x than the largest particle (d = " + number_text(d_max) + " m)");
+  }
+  // Contact distances grow by the requested relative gap (at least kMargin): a bed deposited with
+  // gaps is the same packing, expanded, whose disks do not touch at t = 0.
+  const double gap = 1.0 + std::max(kMargin, s.placement.value("gap", 0.0));
+  DepositGrid grid(region, d_max * gap, n);
+  auto centre = [&](uint32_t j) { return position(p, j); };
+  constexpr uint32_t kNone = DepositGrid::kNone;
+
+  for (uint32_t i = 0; i < n; ++i) {
+    const double r_i = p.radius[i];
+    const double x_lo = region.lo[0] + r_i * gap, x_hi = region.hi[0] - r_i * gap;
+    const double y_floor = region.lo[1] + r_i * gap;
+    const double reach_x = (r_i + r_max) * gap;
+    sdk::CounterRng rng(s.seed, kStreamPosition, i);
+    Vec x{x_lo + rng.uniform() * (x_hi - x_lo), std::numeric_limits<double>::infinity()};
+
+    // Falls straight down from x, ignoring `skip` (the disk it has just rolled off); returns the
+    // disk it lands on, or kNone on the floor.
+    auto fall = [&](uint32_t skip) {
+      double best = y_floor;
+      uint32_t support = kNone;
+      const int64_t c0 = grid.column(x[0] - reach_x), c1 = grid.column(x[0] + reach_x);
+      int64_t r = -1;
+      for (int64_t c = c0; c <= c1; ++c) r = std::max(r, grid.top(c));
+      if (std::isfinite(x[1])) r = std::min(r, grid.row(x[1] + reach_x));
+      // Nothing in rows at or below r can hold the disk above row_top(r) + reach_x.
+      for (; r >= 0 && best < grid.row_top(r) + reach_x; --r) {
+        for (int64_t c = c0; c <= c1; ++c) {
+          grid.in_cell(c, r, [&](uint32_t j) {
+            if (j == skip) return;
+            const double contact = (r_i + p.radius[j]) * gap;
+            const double dx = x[0] - p.r[0][j];
+            if (!(std::abs(dx) < contact)) return;
+            // A disk it touches where the fall starts (it fell off the side of one support onto
+            // another) holds it there: its contact height is the start's to round-off.
+            const double touch = p.r[1][j] + std::sqrt(contact * contact - dx * dx);
+            if (!(touch <= x[1] + 1e-12 * contact)) return;
+            const double y = std::min(x[1], touch);
+            if (y > best) {
+              best = y;
+              support = j;
+            }
+          });
+        }
+      }
+      x[1] = best;
+      return support;
+    };
+
+    uint32_t on = fall(kNone);
+    // Each step rolls the disk to its next contact; a step that does not end it moves to a lower
+    // support or falls, so the chain is short (a few steps); the bound only guards round-off.
+    for (int step = 0; on != kNone && step < 10000; ++step) {
+      const Vec c = centre(on);
+      const double contact = (r_i + p.radius[on]) * gap;
+      const Vec u0{(x[0] - c[0]) / contact, (x[1] - c[1]) / contact};
+      const double sigma = u0[0] >= 0.0 ? 1.0 : -1.0;
+      if (!(u0[1] > 0.0)) {  // level with or below its support: nothing holds it there
+        x = {c[0] + sigma * contact, c[1]};
+        on = fall(on);
+        continue;
+      }
+      // The first event along the roll: the side of the support (it falls), a wall or the floor
+      // (it rests), or another disk.
+      const Vec side{sigma, 0.0};
+      double first = turn_key(u0, side, sigma);
+      enum { kFalls, kRests, kDisk } event = kFalls;
+      Vec u_event = side;
+      uint32_t hit = kNone;
+      const double wall = sigma > 0.0 ? x_hi : x_lo;
+      const double cx = (wall - c[0]) / contact;
+      if (std::abs(cx) <= 1.0) {
+        const Vec u{cx, std::sqrt(1.0 - cx * cx)};
+        const double key = turn_key(u0, u, sigma);
+        if (key >= 0.0 && key <= first) {
+          first = key;
+          event = kRests;
+          u_event = u;
+        }
+      }
+      const double sy = (y_floor - c[1]) / contact;
+      if (sy >= 0.0 && sy <= 1.0) {
+        const Vec u{sigma * std::sqrt(1.0 - sy * sy), sy};
+        const double key = turn_key(u0, u, sigma);
+        if (key >= 0.0 && key <= first) {
+          first = key;
+          event = kRests;
+          u_event = u;
+        }
+      }
+      const Vec motion{sigma * u0[1], -sigma * u0[0]};  // where the disk moves at the start
+      grid.near(c, contact + (r_i + r_max) * gap, [&](uint32_t k) {
+        if (k == on) return;
+        const double t = (r_i + p.radius[k]) * gap;
+        const Vec dk{p.r[0][k] - c[0], p.r[1][k] - c[1]};
+        const double dist = std::sqrt(norm2(dk));
+        if (!(dist < contact + t) || !(dist > std::abs(contact - t))) return;
+        // The two points at contact from `on` and t from k, as directions seen from `on`.
+        const double a = (contact * contact - t * t + dist * dist) / (2.0 * dist);
+        const double h = std::sqrt(std::max(0.0, contact * contact - a * a));
+        const Vec e{dk[0] / dist, dk[1] / dist};
+        for (const double side_sign : {1.0, -1.0}) {
+          const Vec u{(a * e[0] - side_sign * h * e[1]) / contact, (a * e[1] + side_sign * h * e[0]) / contact};
+          // The roll stays above the support's centre (it falls at the side), so a point below is
+          // never reached; this also keeps turn_key away from the antipode of u0, where it is 0 / 0.
+          if (u[1] < 0.0) continue;
+          double key = turn_key(u0, u, sigma);
+          // A disk touching at the start counts only if the roll moves towards it.
+          if (std::abs(key) < 1e-9) {
+            const Vec towards{p.r[0][k] - x[0], p.r[1][k] - x[1]};
+            if (!(dot(motion, towards) > 0.0)) continue;
+            key = 0.0;
+          }
+          if (key >= 0.0 && key < first) {
+            first = key;
+            event = kDisk;
+            u_event = u;
+            hit = k;
+          }
+        }
+      });
+      x = {c[0] + contact * u_event[0], c[1] + contact * u_event[1]};
+      if (event == kFalls) {
+        on = fall(on);
+        continue;
+      }
+      if (event == kRests) break;
+      // Resting on `on` and `hit`: stable when the upward vertical lies between the two contact
+      // normals a and b (non-negative contact forces carry the weight).
+      const Vec a = u_event;
+      const double t = (r_i + p.radius[hit]) * gap;
+      const Vec b{(x[0] - p.r[0][hit]) / t, (x[1] - p.r[1][hit]) / t};
+      const double ab = cross(a, b);
+      const bool stable = ab != 0.0 && -b[0] / ab >= 0.0 && a[0] / ab >= 0.0;
+      if (stable) break;
+      // Else it rolls on down `hit`, if that moves it away from `on` (else it is wedged: it stays).
+      const double sigma_hit = b[0] >= 0.0 ? 1.0 : -1.0;
+      const Vec away{sigma_hit * b[1], -sigma_hit * b[0]};
+      const Vec from_on{x[0] - c[0], x[1] - c[1]};
+      if (!(b[1] > 0.0) || !(dot(away, from_on) > 0.0)) break;
+      on = hit;
+    }
+    if (x[1] > region.hi[1]) {
+      throw InputError("particles.count: " + std::to_string(n) + " particles do not fit in the region " + region.text() +
+                       " when deposited: particle " + std::to_string(i + 1) + " comes to rest at y = " + number_text(x[1]) +
+                       " m, above the region; enlarge the region or reduce the count");
+    }
+    for (int k = 0; k < kDim; ++k) p.r[k][i] = x[k];
+    grid.insert(i, x);
+  }
+}
+
 std::string trim(const std::string& text) {
   const char* space = " \t\r\n";
   const size_t b = text.find_first_not_of(space);
@@ -538,16 +784,18 @@ void place_particles(const nlohmann::json& resolved_case, const plugin::SizeDist
   bool velocities_given = false;
   if (s.method == "file") {
     velocities_given = place_file(s, particles);
-  } else if (s.method == "random" || s.method == "lattice") {
+  } else if (s.method == "random" || s.method == "lattice" || s.method == "deposit") {
     const std::vector<double> d = sample_diameters(resolved_case, sizes);
     for (size_t i = 0; i < d.size(); ++i) particles.set_size(i, d[i], s.density);
     if (s.method == "random") {
       place_random(s, particles);
-    } else {
+    } else if (s.method == "lattice") {
       place_lattice(s, particles);
+    } else {
+      place_deposit(s, particles);
     }
   } else {
-    throw InputError("particles.placement.method: must be \"random\", \"lattice\" or \"file\", got \"" +
+    throw InputError("particles.placement.method: must be \"random\", \"lattice\", \"deposit\" or \"file\", got \"" +
                      s.method + "\"");
   }
   if (!velocities_given) initial_velocities(s, particles);

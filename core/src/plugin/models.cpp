@@ -232,9 +232,12 @@ void CollisionModel::resolve(const hsdpm_collision_input& in, hsdpm_collision_ou
                                                     in.b.inv_i * in.b.radius * in.b.radius) * dot3(c, c));
   const double gained = va - vb - wa - wb + kick;
   const double scale = std::abs(va) + std::abs(vb) + std::abs(wa) + std::abs(wb) + kick;
-  const double approach = dot3(in.n, in.a.v) - dot3(in.n, in.b.v);
-  const double after = approach + inv_m * dot3(in.n, J);
-  const double normal_scale = std::abs(approach) + inv_m * (std::abs(J[0]) + std::abs(J[1]) + std::abs(J[2]));
+  const double na = dot3(in.n, in.a.v), nb = dot3(in.n, in.b.v);
+  const double after = na - nb + inv_m * dot3(in.n, J);
+  // The round-off of the normal speeds is that of each body's, not of their difference: two
+  // bodies moving together (a resting contact, a bed deposited at rest and kicked alike by gravity)
+  // approach at a difference of nearly equal terms, known only to ~1e-16 of each.
+  const double normal_scale = std::abs(na) + std::abs(nb) + inv_m * (std::abs(J[0]) + std::abs(J[1]) + std::abs(J[2]));
   if (gained <= kCollisionTolerance * scale && after >= -kCollisionTolerance * normal_scale) return;
   refuse(in, out, gained, scale, after);
 }
