@@ -1,7 +1,8 @@
 // tests/cli/test_settle.cpp - the settling stage's options (initialization.settle; docs/model.md
-// "Preparing the bed") end to end: the default settle gives a bed with the statistics of the
-// settle without options (fixed time step, no damping, no rest criterion) within their spread
-// between seeds, on a small version of the paper's bubble bed; the rest criterion ends a settle
+// "Preparing the bed") end to end: the default settle, and the deposited bed of the paper's bubble
+// cases settled 0.3 s, give beds with the statistics of the settle without options (fixed time
+// step, no damping, no rest criterion) within their spread between seeds, on a small version of
+// the paper's bubble bed; the rest criterion ends a settle
 // without gas flow early, and a checkpoint while settling resumes bit for bit with the options on.
 #include <gtest/gtest.h>
 
@@ -128,42 +129,59 @@ class SettleTest : public cli_test::RunDirTest {
   std::map<std::string, json> summaries_;
 };
 
-// The default settle against the settle without options. At the settle velocity (u_mf) the bed
-// never comes to rest: after the pour it breathes, in step across seeds since the pour sets the
-// phase, so its statistics at one time vary less between seeds than from one time to the next. The
-// reference range is therefore that of the settle without options over three seeds and two
-// durations (0.3 and 0.4 s); the default's mean over the three seeds must lie within it. Measured
-// (docs/performance.md, "Preparing the bed"): damping the whole stage leaves the bed 0.2 mm lower in
-// mean height and 0.3 mm in its 99% height, outside that range; this test then fails.
-TEST_F(SettleTest, DefaultBedMatchesTheSettleWithoutOptions) {
-  std::vector<BedStats> plain, fresh;
+// The deposit of the paper's bubble cases (configs/paper/bubble_*.json): the bed deposited
+// geometrically with 1% gaps (particles.placement.method "deposit"), then settled at u_mf for
+// 0.3 s without damping.
+void deposited(json& c) {
+  c["particles"]["placement"]["method"] = "deposit";
+  c["particles"]["placement"]["gap"] = 0.01;
+  without_options(c);
+  c["initialization"]["settle"]["duration"] = 0.3;
+}
+
+// The default settle and the deposit against the settle without options. At the settle velocity
+// (u_mf) the bed never comes to rest: after the pour it breathes, in step across seeds since the
+// pour sets the phase, so its statistics at one time vary less between seeds than from one time
+// to the next. The reference range is therefore that of the settle without options over three
+// seeds and two durations (0.3 and 0.4 s); the mean over three seeds of each preparation must lie
+// within it. Measured (docs/performance-history.md, "Preparing the bed"): damping the whole stage
+// leaves the bed 0.2 mm lower in mean height and 0.3 mm in its 99% height, outside that range; a
+// deposit settled only 0.1 or 0.2 s is still denser and lower (mean height 18.0 and 18.3 mm
+// against 18.33 to 18.49 mm, area fraction 0.830 against at most 0.830), and this test then fails.
+TEST_F(SettleTest, DefaultAndDepositedBedsMatchTheSettleWithoutOptions) {
+  std::vector<BedStats> plain, fresh, deposit;
   for (int seed : {1, 2, 3}) {
     json c = small_bed(seed);
     fresh.push_back(settle(c, "default_" + std::to_string(seed)));
+    json d = c;
+    deposited(d);
+    deposit.push_back(settle(d, "deposit_" + std::to_string(seed)));
     without_options(c);
     for (double duration : {0.3, 0.4}) {
       c["initialization"]["settle"]["duration"] = duration;
       plain.push_back(settle(c, "plain_" + std::to_string(seed) + "_" + std::to_string(duration)));
     }
   }
-  const auto check = [&](const char* what, double BedStats::*field) {
+  const auto check = [&](const std::vector<BedStats>& beds, const char* who, const char* what, double BedStats::*field) {
     double lo = 1e300, hi = -1e300, mean = 0;
     for (const BedStats& s : plain) {
       lo = std::min(lo, s.*field);
       hi = std::max(hi, s.*field);
     }
-    for (const BedStats& s : fresh) mean += s.*field / static_cast<double>(fresh.size());
-    EXPECT_GE(mean, lo) << what << ": default " << mean << ", without options from " << lo << " to " << hi;
-    EXPECT_LE(mean, hi) << what << ": default " << mean << ", without options from " << lo << " to " << hi;
+    for (const BedStats& s : beds) mean += s.*field / static_cast<double>(beds.size());
+    EXPECT_GE(mean, lo) << what << ": " << who << " " << mean << ", without options from " << lo << " to " << hi;
+    EXPECT_LE(mean, hi) << what << ": " << who << " " << mean << ", without options from " << lo << " to " << hi;
   };
-  check("mean height [m]", &BedStats::mean_height);
-  check("99% height [m]", &BedStats::p99_height);
-  check("area fraction", &BedStats::area_fraction);
-  check("coordination", &BedStats::coordination);
-  // What the default saves is measured on the paper's beds (docs/performance.md, "Preparing the
-  // bed"), not asserted here: on this 2,000-particle bed the difference in collisions is within
-  // what round-off changes between builds (the portable build's default made 4.89 million against
-  // 4.36 million without options, three seeds).
+  for (const auto& [beds, who] : {std::pair{&fresh, "default"}, std::pair{&deposit, "deposit"}}) {
+    check(*beds, who, "mean height [m]", &BedStats::mean_height);
+    check(*beds, who, "99% height [m]", &BedStats::p99_height);
+    check(*beds, who, "area fraction", &BedStats::area_fraction);
+    check(*beds, who, "coordination", &BedStats::coordination);
+  }
+  // What the default and the deposit save is measured on the paper's beds (docs/performance.md,
+  // "Preparing the bed"), not asserted here: on this 2,000-particle bed the difference in
+  // collisions is within what round-off changes between builds (the portable build's default made
+  // 4.89 million against 4.36 million without options, three seeds).
 }
 
 // Without gas flow a bed comes to rest: with the rest criterion and a larger settle step the stage
