@@ -208,8 +208,10 @@ TEST(Case, TypesAndRanges) {
   EXPECT_EQ(with("/domain/periodic", json::array({true})), "domain.periodic: expected 2 items, got 1");
   EXPECT_EQ(with("/gravity", json::array({0, -9.81, 0})), "gravity: expected 2 items, got 3");
   EXPECT_EQ(with("/particles/placement", {{"method", "randm"}}),
-            "particles.placement.method: must be one of \"random\", \"lattice\", \"file\", got \"randm\" "
-            "(did you mean \"random\"?)");
+            "particles.placement.method: must be one of \"random\", \"lattice\", \"deposit\", \"file\", got "
+            "\"randm\" (did you mean \"random\"?)");
+  EXPECT_EQ(with("/particles/placement", {{"method", "deposit"}, {"gap", -0.1}}),
+            "particles.placement.gap: must be >= 0, got -0.1");
   EXPECT_EQ(with("/particles/initial_velocity", {{"std", -1}}),
             "particles.initial_velocity.std: must be >= 0 m/s, got -1");
   EXPECT_EQ(with("/coupling", {{"source", "partcle"}}),
@@ -313,6 +315,8 @@ TEST(Case, PlacementOptionsBelongToTheirMethod) {
   EXPECT_EQ(error_of(doc), "particles.placement.path: only used with method \"file\" (method is \"random\")");
   doc["particles"]["placement"] = {{"method", "random"}, {"spacing", 0.005}};
   EXPECT_EQ(error_of(doc), "particles.placement.spacing: only used with method \"lattice\" (method is \"random\")");
+  doc["particles"]["placement"] = {{"method", "random"}, {"gap", 0.01}};
+  EXPECT_EQ(error_of(doc), "particles.placement.gap: only used with method \"deposit\" (method is \"random\")");
   doc["particles"]["placement"] = {{"method", "file"}};
   EXPECT_EQ(error_of(doc), "particles.placement.path: required for method \"file\"");
   doc["particles"]["placement"] = {{"method", "file"}, {"path", "does-not-exist.csv"}};
@@ -323,6 +327,8 @@ TEST(Case, PlacementOptionsBelongToTheirMethod) {
   EXPECT_EQ(c["particles"]["placement"]["arrangement"], "square");
   EXPECT_TRUE(c["particles"]["placement"]["spacing"].is_null());
   EXPECT_EQ(c["particles"]["placement"]["region"], json::parse("[[0.0, 0.0], [0.15, 0.5]]"));
+  doc["particles"]["placement"] = {{"method", "deposit"}};
+  EXPECT_EQ(resolved(doc).resolved["particles"]["placement"]["gap"], 0.0);
 }
 
 TEST(Case, PlacementFileIsMadeAbsolute) {

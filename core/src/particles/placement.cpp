@@ -373,8 +373,8 @@ class DepositGrid {
     top_.assign(static_cast<size_t>(n_[0]), -1);
     next_.assign(n, kNone);
   }
-  int64_t column(double x) const { return std::clamp<int64_t>(static_cast<int64_t>(std::floor((x - lo_[0]) / cell_[0])), 0, n_[0] - 1); }
-  int64_t row(double y) const { return std::clamp<int64_t>(static_cast<int64_t>(std::floor((y - lo_[1]) / cell_[1])), 0, n_[1] - 1); }
+  int64_t column(double x) const { return cell_of(0, x); }
+  int64_t row(double y) const { return cell_of(1, y); }
   double row_top(int64_t r) const { return lo_[1] + static_cast<double>(r + 1) * cell_[1]; }
   int64_t top(int64_t c) const { return top_[static_cast<size_t>(c)]; }
   int64_t columns() const { return n_[0]; }
@@ -402,6 +402,10 @@ class DepositGrid {
   static constexpr uint32_t kNone = 0xffffffffu;
 
  private:
+  int64_t cell_of(int k, double x) const {
+    return std::clamp<int64_t>(static_cast<int64_t>(std::floor((x - lo_[k]) / cell_[k])), 0, n_[k] - 1);
+  }
+
   Vec lo_{}, cell_{};
   std::array<int64_t, kDim> n_{};
   std::vector<uint32_t> head_, next_;
@@ -424,13 +428,14 @@ void place_deposit(const Setup& s, Particles& p) {
   if (n == 0) return;
   for (int k = 0; k < kDim; ++k) {
     if (s.periodic[k]) {
-      throw InputError(std::string("particles.placement.method: \"deposit\" needs walls on both sides and a floor; the domain is periodic in ") +
-                       kAxis[k] + " (use method \"random\")");
+      throw InputError(std::string("particles.placement.method: \"deposit\" needs walls on both sides and a floor; ") +
+                       "the domain is periodic in " + kAxis[k] + " (use method \"random\")");
     }
   }
   if (!(s.gravity[0] == 0.0 && s.gravity[1] < 0.0)) {
-    throw InputError("particles.placement.method: \"deposit\" drops the particles along gravity, which must point along -y; gravity is [" +
-                     number_text(s.gravity[0]) + ", " + number_text(s.gravity[1]) + "] m/s^2 (use method \"random\")");
+    throw InputError("particles.placement.method: \"deposit\" drops the particles along gravity, which must point "
+                     "along -y; gravity is [" + number_text(s.gravity[0]) + ", " + number_text(s.gravity[1]) +
+                     "] m/s^2 (use method \"random\")");
   }
   const Box& region = s.region;
   const double d_max = p.largest_diameter();

@@ -23,6 +23,12 @@ inline const double kDensestDiskPacking = kPi / (2.0 * std::sqrt(3.0));
 //            largest particles first, each at a uniformly random free position; an impossible
 //            request (more than fit) is an InputError naming particles.count, never an endless loop;
 //   lattice: square or hexagonal rows from the region's bottom-left corner;
+//   deposit: a dense bed at rest on the region's floor by random sequential deposition (each
+//            particle, in index order, falls from a random x (stream 1) and rolls down the particles
+//            below to rest on two of them, a wall or the floor; contact distances grown by
+//            placement.gap); needs gravity along -y and no periodic direction; a bed rising above
+//            the region's top is an InputError naming particles.count (docs/model.md, "Preparing
+//            the bed");
 //   file:    CSV whose header row names the columns x, y, d [m] (required) and vx, vy [m/s]
 //            (together) and omega [rad/s] (optional), in any order; one particle per row, blank
 //            lines and lines starting with '#' skipped. Diameters come from the file (`sizes` is
@@ -34,9 +40,9 @@ inline const double kDensestDiskPacking = kPi / (2.0 * std::sqrt(3.0));
 void place_particles(const nlohmann::json& resolved_case, const plugin::SizeDistribution& sizes,
                      Particles& particles);
 
-// The diameters place_particles gives a bed of method "random" or "lattice" (particles.count of
-// them, seed particles.seed, stream 0); empty for method "file" (diameters from the file). Throws
-// InputError for a sample that is not a finite positive number.
+// The diameters place_particles gives a bed of method "random", "lattice" or "deposit"
+// (particles.count of them, seed particles.seed, stream 0); empty for method "file" (diameters
+// from the file). Throws InputError for a sample that is not a finite positive number.
 std::vector<double> sample_diameters(const nlohmann::json& resolved_case, const plugin::SizeDistribution& sizes);
 
 // Writes the particles in the format placement method "file" reads (header x,y,d,vx,vy,omega;
