@@ -1,6 +1,6 @@
 // tests/cli/test_settle.cpp - the settling stage's options (initialization.settle; docs/model.md
-// "Preparing the bed") end to end: the default settle, and the deposited bed of the paper's bubble
-// cases settled 0.3 s, give beds with the statistics of the settle without options (fixed time
+// "Preparing the bed") end to end: the default settle, and a deposited bed (placement method
+// "deposit") settled 0.3 s, give beds with the statistics of the settle without options (fixed time
 // step, no damping, no rest criterion) within their spread between seeds, on a small version of
 // the paper's bubble bed; the rest criterion ends a settle
 // without gas flow early, and a checkpoint while settling resumes bit for bit with the options on.
@@ -129,7 +129,7 @@ class SettleTest : public cli_test::RunDirTest {
   std::map<std::string, json> summaries_;
 };
 
-// The deposit of the paper's bubble cases (configs/paper/bubble_*.json): the bed deposited
+// The deposit measured against the pour (docs/model.md, "Preparing the bed"): the bed deposited
 // geometrically with 1% gaps (particles.placement.method "deposit"), then settled at u_mf for
 // 0.3 s without damping.
 void deposited(json& c) {
