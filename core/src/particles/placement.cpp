@@ -357,8 +357,8 @@ void place_lattice(const Setup& s, Particles& p) {
 // floor (it rests there), or another disk: it rests on the two disks when their contact normals
 // can carry its weight (gravity lies between them), else it rolls on down the new disk. A disk that
 // rolls past the side of its support (its centre level with the support's) falls straight down again.
-// Every disk is placed at rest, kMargin (relative) clear of every other and of the walls, as in the
-// random packing. Geometry is in sqrt and arithmetic only (no trigonometric functions), which IEEE
+// Every disk is placed at rest, placement.gap (relative; at least kMargin, as in the random
+// packing) clear of every other and of the walls and floor. Geometry is in sqrt and arithmetic only (no trigonometric functions), which IEEE
 // rounds exactly, so the same seed gives the same bed on every machine. A disk looks only at the
 // disks in the grid cells around it, and a fall starts at the top of its columns, so the deposit
 // costs O(N). Limits: gravity along -y, walls on both sides (no periodic direction).
