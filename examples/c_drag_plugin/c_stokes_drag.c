@@ -7,23 +7,12 @@
  * buffer and the checks of the structs it receives. Check it with `hsdpm plugins check c_stokes`. */
 #include <math.h>
 #include <stdlib.h>
-#include <string.h>
 
 #include "hsdpm/abi/hsdpm_drag.h"
 
 struct hsdpm_instance {
   double factor;
 };
-
-static void set_error(hsdpm_error* err, const char* message) {
-  size_t length = strlen(message);
-  if (err == NULL) return;
-  err->length = length;
-  if (err->buf == NULL || err->capacity == 0) return;
-  if (length > err->capacity - 1) length = err->capacity - 1;
-  memcpy(err->buf, message, length);
-  err->buf[length] = '\0';
-}
 
 static hsdpm_status c_stokes_create(const hsdpm_host* host, const char* params_json, size_t params_len,
                                     hsdpm_instance** out, hsdpm_error* err) {
@@ -34,7 +23,7 @@ static hsdpm_status c_stokes_create(const hsdpm_host* host, const char* params_j
   /* Version negotiation: the parameter services came with ABI 1.1; a 1.0 host has a shorter
    * hsdpm_host without them, which HSDPM_HAS_FIELD tells from the size the host filled in. */
   if (host == NULL || !HSDPM_HAS_FIELD(host, hsdpm_host, param_number) || host->param_number == NULL) {
-    set_error(err, "c_stokes needs an hsdpm with plugin ABI 1.1 or later (parameter services)");
+    hsdpm_error_write(err, "c_stokes needs an hsdpm with plugin ABI 1.1 or later (parameter services)");
     return HSDPM_E_UNSUPPORTED;
   }
   /* The core validated the parameters against the schema below and filled the default; the plugin
@@ -42,7 +31,7 @@ static hsdpm_status c_stokes_create(const hsdpm_host* host, const char* params_j
   status = host->param_number(params_json, params_len, "factor", &factor, err);
   if (status < 0) return status; /* e.g. "/factor: expected a number, got \"fast\"" */
   if (!(factor > 0.0) || !isfinite(factor)) {
-    set_error(err, "/factor: must be > 0 and finite");
+    hsdpm_error_write(err, "/factor: must be > 0 and finite");
     return HSDPM_E_BAD_PARAMS;
   }
   self = (struct hsdpm_instance*)malloc(sizeof(*self));
@@ -59,7 +48,7 @@ static hsdpm_status c_stokes_evaluate(const hsdpm_instance* self, const hsdpm_dr
   size_t i;
   if (in == NULL || out == NULL || in->hdr.type != HSDPM_TYPE_DRAG_BATCH ||
       out->hdr.type != HSDPM_TYPE_DRAG_RESULT) {
-    set_error(err, "c_stokes: bad batch");
+    hsdpm_error_write(err, "c_stokes: bad batch");
     return HSDPM_E_BAD_ARGUMENT;
   }
   for (i = 0; i < in->n; ++i) {

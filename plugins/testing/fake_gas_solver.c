@@ -38,15 +38,6 @@ struct hsdpm_instance {
   uint32_t nx, ny;
 };
 
-static void say(hsdpm_error* err, const char* text) {
-  size_t n = strlen(text);
-  if (err == NULL || err->buf == NULL || err->capacity == 0) return;
-  err->length = n;
-  if (n >= err->capacity) n = err->capacity - 1;
-  memcpy(err->buf, text, n);
-  err->buf[n] = '\0';
-}
-
 /* The number after "key": in normalised params (the core fills every default). */
 static double param(const char* json, const char* key, double fallback) {
   char pattern[64];
@@ -63,7 +54,7 @@ static hsdpm_status fake_create(const hsdpm_host* host, const char* params_json,
   (void)params_len;
   self = (hsdpm_instance*)calloc(1, sizeof(*self));
   if (self == NULL) {
-    say(err, "out of memory");
+    hsdpm_error_write(err, "out of memory");
     return HSDPM_E_NO_MEMORY;
   }
   self->pressure_rate = param(params_json, "pressure_rate", 0.0);
@@ -78,7 +69,7 @@ static void fake_destroy(hsdpm_instance* self) { free(self); }
 static hsdpm_status fake_setup(hsdpm_instance* self, const hsdpm_gas_grid* grid, hsdpm_error* err) {
   if (grid == NULL || grid->hdr.type != HSDPM_TYPE_GAS_GRID || grid->nx == 0 || grid->ny == 0 ||
       !(grid->dx > 0) || !(grid->dy > 0) || !(grid->depth > 0)) {
-    say(err, "setup: bad grid");
+    hsdpm_error_write(err, "setup: bad grid");
     return HSDPM_E_BAD_ARGUMENT;
   }
   self->set_up = 1;
@@ -98,22 +89,22 @@ static hsdpm_status fake_advance(hsdpm_instance* self, double t, double dt, cons
       grid->hdr.type != HSDPM_TYPE_GAS_GRID || fields->hdr.type != HSDPM_TYPE_GAS_FIELDS ||
       coupling->hdr.type != HSDPM_TYPE_GAS_COUPLING || boundary->hdr.type != HSDPM_TYPE_GAS_BOUNDARY ||
       report->hdr.type != HSDPM_TYPE_GAS_STEP_REPORT) {
-    say(err, "advance: a struct is missing or of the wrong type");
+    hsdpm_error_write(err, "advance: a struct is missing or of the wrong type");
     return HSDPM_E_BAD_ARGUMENT;
   }
   if (!self->set_up || grid->nx != self->nx || grid->ny != self->ny) {
-    say(err, "advance: setup() was not called for this grid");
+    hsdpm_error_write(err, "advance: setup() was not called for this grid");
     return HSDPM_E_BAD_ARGUMENT;
   }
   if (fields->p == NULL || fields->rho_g == NULL || fields->eps == NULL || fields->eps_old == NULL ||
       fields->u == NULL || fields->v == NULL || coupling->k_x == NULL || coupling->k_y == NULL ||
       coupling->s_x == NULL || coupling->s_y == NULL || boundary->inlet_v == NULL || !(dt > 0)) {
-    say(err, "advance: an array is missing or dt <= 0");
+    hsdpm_error_write(err, "advance: an array is missing or dt <= 0");
     return HSDPM_E_BAD_ARGUMENT;
   }
   if (t + dt > self->fail_after) {
     snprintf(text, sizeof(text), "fake failure: t + dt = %g s is past fail_after", t + dt);
-    say(err, text);
+    hsdpm_error_write(err, text);
     return HSDPM_E_NUMERICAL;
   }
   nx = grid->nx;

@@ -28,7 +28,7 @@ target_link_libraries(hsdpm_abi_manifest_check PRIVATE hsdpm::abi)
 add_library(hsdpm_abi_cxx_check OBJECT abi_as_cxx.cpp)
 target_link_libraries(hsdpm_abi_cxx_check PRIVATE hsdpm::abi)
 
-hsdpm_add_gtest(abi_test SOURCES test_layout.cpp test_symbols.cpp LABELS abi)
+hsdpm_add_gtest(abi_test SOURCES test_layout.cpp test_symbols.cpp test_error_buffer.cpp LABELS abi)
 target_compile_definitions(abi_test PRIVATE
   HSDPM_ABI_LAYOUT_EXE="$<TARGET_FILE:hsdpm_abi_layout>"
   HSDPM_ABI_MANIFEST="${PROJECT_SOURCE_DIR}/docs/abi/hsdpm_abi_v1.txt")

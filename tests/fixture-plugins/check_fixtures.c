@@ -20,7 +20,6 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
-#include <string.h>
 
 #include "hsdpm/abi/hsdpm_collision.h"
 #include "hsdpm/abi/hsdpm_drag.h"
@@ -210,14 +209,6 @@ static const hsdpm_gas_solver_ops fixture_ops = {HSDPM_HEADER_INIT(hsdpm_gas_sol
 
 #ifdef CHECK_FORGETFUL_GAS
 static const char forgetful_magic[4] = {'F', 'G', 'T', '1'};
-static void say(hsdpm_error* err, const char* text) {
-  size_t n = strlen(text);
-  if (err == NULL || err->buf == NULL || err->capacity == 0) return;
-  err->length = n;
-  if (n >= err->capacity) n = err->capacity - 1;
-  memcpy(err->buf, text, n);
-  err->buf[n] = '\0';
-}
 static hsdpm_status fixture_setup(hsdpm_instance* self, const hsdpm_gas_grid* grid, hsdpm_error* err) {
   (void)grid;
   (void)err;
@@ -262,12 +253,12 @@ static hsdpm_status fixture_restore_state(hsdpm_instance* self, const void* buf,
   size_t k;
   (void)self;
   if (size != sizeof forgetful_magic) {
-    say(err, "the state must be 4 bytes");
+    hsdpm_error_write(err, "the state must be 4 bytes");
     return HSDPM_E_BAD_ARGUMENT;
   }
   for (k = 0; k < sizeof forgetful_magic; ++k)
     if (((const char*)buf)[k] != forgetful_magic[k]) {
-      say(err, "not a state of this fixture");
+      hsdpm_error_write(err, "not a state of this fixture");
       return HSDPM_E_BAD_ARGUMENT;
     }
   return HSDPM_OK;

@@ -113,6 +113,19 @@ typedef struct hsdpm_error {
   size_t length;
 } hsdpm_error;
 
+/* Writes `message` into the host's buffer as above: truncated to capacity - 1 characters and a
+ * NUL, with the untruncated length recorded. A NULL err (or a host buffer of capacity 0) is
+ * accepted: the message is then dropped, its length kept where there is an err. */
+static inline void hsdpm_error_write(hsdpm_error* err, const char* message) {
+  size_t length = 0, copied = 0;
+  if (err == NULL) return;
+  while (message[length] != '\0') ++length;
+  err->length = length;
+  if (err->buf == NULL || err->capacity == 0) return;
+  for (; copied < length && copied < err->capacity - 1; ++copied) err->buf[copied] = message[copied];
+  err->buf[copied] = '\0';
+}
+
 /* Log levels for hsdpm_host.log. */
 #define HSDPM_LOG_DEBUG 0
 #define HSDPM_LOG_INFO 1

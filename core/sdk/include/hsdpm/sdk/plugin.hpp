@@ -14,7 +14,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <exception>
 #include <memory>
 #include <new>
@@ -45,15 +44,7 @@ class ArgumentError : public std::runtime_error {
 };
 
 // Copies a message into the host's buffer, truncated, NUL-terminated; records the full length.
-inline void write_error(hsdpm_error* err, const char* message) noexcept {
-  if (err == nullptr) return;
-  const size_t length = std::strlen(message);
-  err->length = length;
-  if (err->buf == nullptr || err->capacity == 0) return;
-  const size_t copied = length < err->capacity - 1 ? length : err->capacity - 1;
-  std::memcpy(err->buf, message, copied);
-  err->buf[copied] = '\0';
-}
+inline void write_error(hsdpm_error* err, const char* message) noexcept { hsdpm_error_write(err, message); }
 
 // The exception wall: runs body() and maps every exception to a status and a message.
 template <class Body>
