@@ -787,6 +787,24 @@ std::string non_finite_field(const GasBox& box) {
   return "";
 }
 
+// Steps `box` on with `solver`, steps first .. first + count - 1 of dt each; "" or what went wrong
+// (`what`: the field, for the message). `last`: the last step's report.
+std::string advance_steps(GasSolver& solver, GasBox& box, int first, int count, double dt, const std::string& what,
+                          hsdpm_gas_step_report* last = nullptr) {
+  for (int step = first; step < first + count; ++step) {
+    hsdpm_gas_fields f = box.fields();
+    const hsdpm_gas_coupling c = box.coupling();
+    const hsdpm_gas_boundary b = box.bound();
+    hsdpm_gas_step_report report = fresh_report();
+    const hsdpm_status status = solver.advance(step * dt, dt, box.grid, f, c, b, report);
+    if (status != HSDPM_OK)
+      return "step " + std::to_string(step) + " of " + num(dt) + " s of " + what + " returned status " +
+             std::to_string(status) + " (" + hsdpm_status_message(status) + ")";
+    if (last != nullptr) *last = report;
+  }
+  return "";
+}
+
 Verdict check_gas_quiescent(const ModelEntry& e, const json& params) {
   // Gas at rest, uniform pressure, no gravity, no inflow, a bed of particles at rest: nothing drives
   // a flow, so every step must leave the gas at rest and the pressure where it was.
@@ -799,14 +817,7 @@ Verdict check_gas_quiescent(const ModelEntry& e, const json& params) {
   constexpr int kSteps = 20;
   constexpr double kDt = 1e-4, kSpeed = 1e-9, kPressure = 1e-9;
   for (int step = 0; step < kSteps; ++step) {
-    hsdpm_gas_fields f = box.fields();
-    const hsdpm_gas_coupling c = box.coupling();
-    const hsdpm_gas_boundary b = box.bound();
-    hsdpm_gas_step_report report = fresh_report();
-    const hsdpm_status status = solver.advance(step * kDt, kDt, box.grid, f, c, b, report);
-    if (status != HSDPM_OK)
-      return fail("step " + std::to_string(step) + " of a quiescent field returned status " + std::to_string(status) + " (" +
-                  hsdpm_status_message(status) + ")");
+    if (std::string bad = advance_steps(solver, box, step, 1, kDt, "a quiescent field"); !bad.empty()) return fail(bad);
     if (const std::string bad = non_finite_field(box); !bad.empty())
       return fail("after step " + std::to_string(step) + " of a quiescent field: " + bad);
     double speed = 0.0, dp = 0.0;
@@ -842,14 +853,8 @@ Verdict check_gas_jet_step(const ModelEntry& e, const json& params) {
   GasSolver solver(e, params);
   GasBox box = jet_into_bed();
   solver.setup(box.grid);
-  hsdpm_gas_fields f = box.fields();
-  const hsdpm_gas_coupling c = box.coupling();
-  const hsdpm_gas_boundary b = box.bound();
   hsdpm_gas_step_report report = fresh_report();
-  const hsdpm_status status = solver.advance(0.0, 1e-4, box.grid, f, c, b, report);
-  if (status != HSDPM_OK)
-    return fail("a step of 1e-4 s with a jet into a bed returned status " + std::to_string(status) + " (" +
-                hsdpm_status_message(status) + ")");
+  if (std::string bad = advance_steps(solver, box, 0, 1, 1e-4, "a jet into a bed", &report); !bad.empty()) return fail(bad);
   if (!std::isfinite(report.mass_residual)) return fail("the step report's mass residual is " + num(report.mass_residual));
   if (const std::string bad = non_finite_field(box); !bad.empty()) return fail("after a step with a jet: " + bad);
   double speed = 0.0;
@@ -859,21 +864,6 @@ Verdict check_gas_jet_step(const ModelEntry& e, const json& params) {
   v.notes.push_back("one step with a jet: " + std::to_string(report.outer_iterations) + " iterations, mass residual " +
                     num(report.mass_residual));
   return v;
-}
-
-// Steps `box` on with `solver` from step `first`; "" or what went wrong.
-std::string advance_steps(GasSolver& solver, GasBox& box, int first, int count, double dt) {
-  for (int step = first; step < first + count; ++step) {
-    hsdpm_gas_fields f = box.fields();
-    const hsdpm_gas_coupling c = box.coupling();
-    const hsdpm_gas_boundary b = box.bound();
-    hsdpm_gas_step_report report = fresh_report();
-    const hsdpm_status status = solver.advance(step * dt, dt, box.grid, f, c, b, report);
-    if (status != HSDPM_OK)
-      return "step " + std::to_string(step) + " with a jet into a bed returned status " + std::to_string(status) + " (" +
-             hsdpm_status_message(status) + ")";
-  }
-  return "";
 }
 
 Verdict check_gas_state(const ModelEntry& e, const json& params) {
@@ -890,7 +880,7 @@ Verdict check_gas_state(const ModelEntry& e, const json& params) {
   constexpr double kDt = 1e-4;
   GasBox box = jet_into_bed();
   first.setup(box.grid);
-  if (std::string bad = advance_steps(first, box, 0, kBefore, kDt); !bad.empty()) return fail(bad);
+  if (std::string bad = advance_steps(first, box, 0, kBefore, kDt, "a jet into a bed"); !bad.empty()) return fail(bad);
   std::vector<unsigned char> state, again;
   first.save_state(state);
   first.save_state(again);
@@ -898,7 +888,7 @@ Verdict check_gas_state(const ModelEntry& e, const json& params) {
     return fail("two saves of one state differ (" + std::to_string(state.size()) + " and " + std::to_string(again.size()) +
                 " bytes): a save must not change the instance, nor depend on anything but its state");
   GasBox resumed = box;
-  if (std::string bad = advance_steps(first, box, kBefore, kAfter, kDt); !bad.empty()) return fail(bad);
+  if (std::string bad = advance_steps(first, box, kBefore, kAfter, kDt, "a jet into a bed"); !bad.empty()) return fail(bad);
   GasSolver second(e, params);
   second.setup(resumed.grid);
   try {
@@ -907,7 +897,7 @@ Verdict check_gas_state(const ModelEntry& e, const json& params) {
     return fail("a fresh instance refused the state an instance of the same parameters and grid saved: " +
                 std::string(error.what()));
   }
-  if (std::string bad = advance_steps(second, resumed, kBefore, kAfter, kDt); !bad.empty()) return fail(bad);
+  if (std::string bad = advance_steps(second, resumed, kBefore, kAfter, kDt, "a jet into a bed"); !bad.empty()) return fail(bad);
   const std::pair<const char*, const std::vector<double>*> fields[][2] = {
       {{"p", &box.p}, {"p", &resumed.p}}, {{"rho_g", &box.rho_g}, {"rho_g", &resumed.rho_g}},
       {{"u", &box.u}, {"u", &resumed.u}}, {{"v", &box.v}, {"v", &resumed.v}}};
