@@ -1,12 +1,13 @@
 # The libFuzzer harness (fuzz_input.cpp) over the readers of user input. It compiles the sources it
-# needs itself (config/, plugin/ and the study parser) with the fuzzer's coverage instrumentation
+# needs itself (schema/, config/, plugin/ and the study parser) with the fuzzer's coverage instrumentation
 # and ASan + UBSan, so that a fuzz build does not build the rest of the core.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "HSDPM_FUZZ needs clang (libFuzzer): configure with -DCMAKE_C_COMPILER=clang-14 "
                       "-DCMAKE_CXX_COMPILER=clang++-14 (scripts/fuzz.sh does)")
 endif()
 file(GLOB hsdpm_fuzz_core_sources CONFIGURE_DEPENDS
-     "${PROJECT_SOURCE_DIR}/core/src/config/*.cpp" "${PROJECT_SOURCE_DIR}/core/src/plugin/*.cpp")
+     "${PROJECT_SOURCE_DIR}/core/src/schema/*.cpp" "${PROJECT_SOURCE_DIR}/core/src/config/*.cpp"
+     "${PROJECT_SOURCE_DIR}/core/src/plugin/*.cpp")
 add_executable(hsdpm_fuzz_input fuzz_input.cpp ${hsdpm_fuzz_core_sources}
                "${PROJECT_SOURCE_DIR}/core/src/study/study.cpp")
 target_include_directories(hsdpm_fuzz_input PRIVATE "${PROJECT_SOURCE_DIR}/core/include"
