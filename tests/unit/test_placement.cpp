@@ -551,7 +551,7 @@ TEST_F(FilePlacement, TouchingIsAllowedAndPeriodicImagesAreChecked) {
 
 TEST_F(FilePlacement, RoundOffOverlapOfAnEngineBedIsAcceptedARealOneIsNot) {
   // A settled.csv holds the engine's state, whose pairs may overlap by round-off up to the engine's
-  // tolerance, 1e-9 of the sum of radii (engine.cpp kOverlapTolerance). d = 4 mm: sum of radii 4 mm,
+  // tolerance, 1e-9 of the sum of radii (kOverlapTolerance, engine_primitives.hpp). d = 4 mm: sum of radii 4 mm,
   // so centres 4 mm (1 - 5e-10) apart (2 pm overlap) are accepted, 4 mm (1 - 1e-8) apart refused.
   const auto bed = [](double x0, double x1) {
     std::ostringstream text;

@@ -1,4 +1,4 @@
-// event_calendar.hpp - the collision engine's calendar of the events of one step (engine.cpp,
+// event_calendar.hpp - the collision engine's calendar of the events of one step (event_loop.hpp,
 // docs/engine.md step 4). Private to the engine; a header so that the unit tests can check it
 // against a plain search.
 #pragma once

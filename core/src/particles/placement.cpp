@@ -37,7 +37,7 @@ using json = nlohmann::json;
 using Vec = std::array<double, kDim>;
 
 // A file placement's tolerated overlap, relative to the sum of radii: the collision engine's own
-// (engine.cpp kOverlapTolerance), so a bed the engine accepted is accepted when read back.
+// (kOverlapTolerance of core/src/collisions/engine_primitives.hpp), so a bed the engine accepted is accepted when read back.
 constexpr double kFileOverlapTolerance = 1e-9;
 
 // Random streams under particles.seed (the index is the particle index).
