@@ -7,7 +7,9 @@
 // at t_d = (16 Q / (pi g^2))^(1/3) without leakage (earlier with it).
 //
 // Tolerance 30%: the model ignores the jet, the walls and the gas leaking into the bed, and is an
-// order-of-magnitude anchor for a forming bubble, not a prediction to a few per cent. The run
+// order-of-magnitude anchor for a forming bubble, not a prediction to a few per cent. The window
+// of 0.05 to 0.10 s in which the bubble must still be fed by the jet fits the case's seed 1
+// (detached at 0.11 s); over seeds 1 to 3 it detaches at 0.10 to 0.11 s (docs/analysis.md). The run
 // takes about two minutes, most of it settling the bed (label validation).
 #include <cmath>
 #include <filesystem>
