@@ -110,11 +110,16 @@ Setup read_setup(const json& resolved_case) {
   return s;
 }
 
-// Uniform cell grid over a box for overlap look-ups; periodic directions wrap (the box is then the
-// whole domain in that direction) and distances use the minimum image.
+// Uniform cell grid over a box for the look-ups of every placement (the random packing's and a
+// file's overlap tests, the deposit's falls and rolls); periodic directions wrap (the box is then
+// the whole domain in that direction) and distances use the minimum image. Each column (cells along
+// x) keeps its highest occupied row, where a deposited disk's fall starts.
 class CellGrid {
  public:
-  CellGrid(const Box& box, const std::array<bool, kDim>& wrap, double min_cell, size_t expected)
+  // `coarsen`: a sparse grid gets coarser cells (see below). The deposit keeps its cells as asked:
+  // the order in which it scans them decides between equal contacts, so its bed must not depend
+  // on the region's size beyond the cells it covers.
+  CellGrid(const Box& box, const std::array<bool, kDim>& wrap, double min_cell, size_t expected, bool coarsen = true)
       : lo_(box.lo), wrap_(wrap) {
     for (int k = 0; k < kDim; ++k) {
       period_[k] = box.hi[k] - box.lo[k];
@@ -129,12 +134,14 @@ class CellGrid {
       for (int k = 0; k < kDim; ++k) c *= static_cast<double>(n_[k]);
       return c;
     };
-    while (cells() > limit) {
+    while (coarsen && cells() > limit) {
       const int k = static_cast<int>(std::max_element(n_.begin(), n_.end()) - n_.begin());
       n_[k] = std::max<int64_t>(1, n_[k] / 2);
     }
     for (int k = 0; k < kDim; ++k) cell_[k] = period_[k] / static_cast<double>(n_[k]);
     head_.assign(static_cast<size_t>(cells()), kNone);
+    top_.assign(static_cast<size_t>(n_[0]), -1);
+    next_.assign(expected, kNone);
   }
 
   void insert(uint32_t i, const Vec& x) {
@@ -142,6 +149,26 @@ class CellGrid {
     const size_t c = flat(x);
     next_[i] = head_[c];
     head_[c] = i;
+    const auto col = static_cast<size_t>(index(0, x[0]));
+    top_[col] = std::max(top_[col], index(1, x[1]));
+  }
+
+  // The deposit's look-ups (a box without wrap: the indices clamp to the grid).
+  int64_t column(double x) const { return index(0, x); }
+  int64_t row(double y) const { return index(1, y); }
+  double row_top(int64_t r) const { return lo_[1] + static_cast<double>(r + 1) * cell_[1]; }
+  int64_t top(int64_t c) const { return top_[static_cast<size_t>(c)]; }
+  template <class F>
+  void in_cell(int64_t c, int64_t r, F&& f) const {
+    for (uint32_t j = head_[static_cast<size_t>(r * n_[0] + c)]; j != kNone; j = next_[j]) f(j);
+  }
+  // Calls f(j) for every disk whose cell meets the square of half-side reach around x.
+  template <class F>
+  void near(const Vec& x, double reach, F&& f) const {
+    const int64_t c0 = column(x[0] - reach), c1 = column(x[0] + reach);
+    const int64_t r0 = row(x[1] - reach), r1 = row(x[1] + reach);
+    for (int64_t r = r0; r <= r1; ++r)
+      for (int64_t c = c0; c <= c1; ++c) in_cell(c, r, f);
   }
 
   // Minimum-image separation a - b.
@@ -190,9 +217,9 @@ class CellGrid {
     }
   }
 
- private:
   static constexpr uint32_t kNone = 0xffffffffu;
 
+ private:
   int64_t index(int k, double x) const {
     const auto c = static_cast<int64_t>(std::floor((x - lo_[k]) / cell_[k]));
     if (wrap_[k]) return ((c % n_[k]) + n_[k]) % n_[k];
@@ -208,6 +235,7 @@ class CellGrid {
   std::array<int64_t, kDim> n_{};
   std::array<bool, kDim> wrap_{};
   std::vector<uint32_t> head_, next_;
+  std::vector<int64_t> top_;
 };
 
 Vec position(const Particles& p, size_t i) {
@@ -349,6 +377,17 @@ void place_lattice(const Setup& s, Particles& p) {
   }
 }
 
+double cross(const Vec& a, const Vec& b) { return a[0] * b[1] - a[1] * b[0]; }
+double dot(const Vec& a, const Vec& b) { return a[0] * b[0] + a[1] * b[1]; }
+
+// How far a disk rolling from direction u0 (seen from its support's centre) in sense sigma (+1:
+// clockwise, down to the right; -1: counterclockwise, down to the left) has turned on reaching
+// direction u: tan(alpha / 2), which grows with the turned angle alpha from 0 to pi and is exact
+// near 0. Negative for directions just behind u0.
+double turn_key(const Vec& u0, const Vec& u, double sigma) {
+  return sigma * cross(u, u0) / (1.0 + dot(u0, u));
+}
+
 // Random sequential deposition (Visscher and Bolsterli 1972, in 2D; docs/model.md "Preparing the
 // bed"): the disks are dropped one at a time, in index order (the diameters are independent draws,
 // so the order is random), each at a uniformly random x (CounterRng(seed, stream 1, index)). A disk
@@ -362,67 +401,6 @@ void place_lattice(const Setup& s, Particles& p) {
 // rounds exactly, so the same seed gives the same bed on every machine. A disk looks only at the
 // disks in the grid cells around it, and a fall starts at the top of its columns, so the deposit
 // costs O(N). Limits: gravity along -y, walls on both sides (no periodic direction).
-class DepositGrid {
- public:
-  DepositGrid(const Box& box, double cell, size_t n) : lo_(box.lo) {
-    for (int k = 0; k < kDim; ++k) {
-      n_[k] = static_cast<int64_t>(std::clamp(std::floor((box.hi[k] - box.lo[k]) / cell), 1.0, 1.0e6));
-      cell_[k] = (box.hi[k] - box.lo[k]) / static_cast<double>(n_[k]);
-    }
-    head_.assign(static_cast<size_t>(n_[0] * n_[1]), kNone);
-    top_.assign(static_cast<size_t>(n_[0]), -1);
-    next_.assign(n, kNone);
-  }
-  int64_t column(double x) const { return cell_of(0, x); }
-  int64_t row(double y) const { return cell_of(1, y); }
-  double row_top(int64_t r) const { return lo_[1] + static_cast<double>(r + 1) * cell_[1]; }
-  int64_t top(int64_t c) const { return top_[static_cast<size_t>(c)]; }
-  int64_t columns() const { return n_[0]; }
-
-  void insert(uint32_t i, const Vec& x) {
-    const int64_t c = column(x[0]), r = row(x[1]);
-    const auto f = static_cast<size_t>(r * n_[0] + c);
-    next_[i] = head_[f];
-    head_[f] = i;
-    top_[static_cast<size_t>(c)] = std::max(top_[static_cast<size_t>(c)], r);
-  }
-  template <class F>
-  void in_cell(int64_t c, int64_t r, F&& f) const {
-    for (uint32_t j = head_[static_cast<size_t>(r * n_[0] + c)]; j != kNone; j = next_[j]) f(j);
-  }
-  // Calls f(j) for every disk whose cell meets the square of half-side reach around x.
-  template <class F>
-  void near(const Vec& x, double reach, F&& f) const {
-    const int64_t c0 = column(x[0] - reach), c1 = column(x[0] + reach);
-    const int64_t r0 = row(x[1] - reach), r1 = row(x[1] + reach);
-    for (int64_t r = r0; r <= r1; ++r)
-      for (int64_t c = c0; c <= c1; ++c) in_cell(c, r, f);
-  }
-
-  static constexpr uint32_t kNone = 0xffffffffu;
-
- private:
-  int64_t cell_of(int k, double x) const {
-    return std::clamp<int64_t>(static_cast<int64_t>(std::floor((x - lo_[k]) / cell_[k])), 0, n_[k] - 1);
-  }
-
-  Vec lo_{}, cell_{};
-  std::array<int64_t, kDim> n_{};
-  std::vector<uint32_t> head_, next_;
-  std::vector<int64_t> top_;
-};
-
-double cross(const Vec& a, const Vec& b) { return a[0] * b[1] - a[1] * b[0]; }
-double dot(const Vec& a, const Vec& b) { return a[0] * b[0] + a[1] * b[1]; }
-
-// How far a disk rolling from direction u0 (seen from its support's centre) in sense sigma (+1:
-// clockwise, down to the right; -1: counterclockwise, down to the left) has turned on reaching
-// direction u: tan(alpha / 2), which grows with the turned angle alpha from 0 to pi and is exact
-// near 0. Negative for directions just behind u0.
-double turn_key(const Vec& u0, const Vec& u, double sigma) {
-  return sigma * cross(u, u0) / (1.0 + dot(u0, u));
-}
-
 void place_deposit(const Setup& s, Particles& p) {
   const size_t n = p.size();
   if (n == 0) return;
@@ -447,9 +425,9 @@ void place_deposit(const Setup& s, Particles& p) {
   // Contact distances grow by the requested relative gap (at least kMargin): a bed deposited with
   // gaps is the same packing, expanded, whose disks do not touch at t = 0.
   const double gap = 1.0 + std::max(kMargin, s.placement.value("gap", 0.0));
-  DepositGrid grid(region, d_max * gap, n);
+  CellGrid grid(region, {false, false}, d_max * gap, n, false);
   auto centre = [&](uint32_t j) { return position(p, j); };
-  constexpr uint32_t kNone = DepositGrid::kNone;
+  constexpr uint32_t kNone = CellGrid::kNone;
 
   for (uint32_t i = 0; i < n; ++i) {
     const double r_i = p.radius[i];
