@@ -436,6 +436,16 @@ TEST_F(CheckpointTest, InterruptedWhileSettlingAndResumedIsBitIdentical) {
   interrupt_and_resume(c, "case.resolved.json", std::chrono::milliseconds(30), "settle");
 }
 
+// The same with the TC contact duration of the damped steps raised (damping.contact_duration): the
+// resumed steps take it up again from the time, and the undamped end the case's.
+TEST_F(CheckpointTest, InterruptedWhileSettlingWithLongContactsAndResumedIsBitIdentical) {
+  json c = coupled_case(0.004);
+  c["initialization"]["settle"]["duration"] = 0.6;
+  c["initialization"]["settle"]["damping"] = {{"time", 0.05}, {"release", 0.1}, {"contact_duration", 1e-4}};
+  c["output"]["formats"] = json::array({"csv"});
+  interrupt_and_resume(c, "case.resolved.json", std::chrono::milliseconds(30), "settle");
+}
+
 // SIGINT while settling with the rest criterion (a bed without gas flow, which comes to rest
 // within about 0.3 s; a window of 2 s, so that the signal most likely comes while the bed's energy
 // is below the threshold and the checkpoint carries when that began: with the restore left out,

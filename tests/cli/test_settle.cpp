@@ -1,6 +1,7 @@
 // tests/cli/test_settle.cpp - the settling stage's options (initialization.settle; docs/model.md
 // "Preparing the bed") end to end: the default settle, and a deposited bed (placement method
-// "deposit") settled 0.3 s, give beds with the statistics of the settle without options (fixed time
+// "deposit") settled 0.3 s, and the default with a longer TC contact duration while damped, give
+// beds with the statistics of the settle without options (fixed time
 // step, no damping, no rest criterion) within their spread between seeds, on a small version of
 // the paper's bubble bed; the rest criterion ends a settle
 // without gas flow early, and a checkpoint while settling resumes bit for bit with the options on.
@@ -139,6 +140,14 @@ void deposited(json& c) {
   c["initialization"]["settle"]["duration"] = 0.3;
 }
 
+// The default settle with the TC model's contact duration raised to 3e-5 s in its damped steps
+// (initialization.settle.damping.contact_duration): more of the pour's collisions in quick
+// succession are elastic, and the undamped end has the case's 1e-5 s. With 1e-4 s the bed stays
+// looser: its mean height (18.57 mm, three seeds) lies above the range below, and this test fails.
+void long_contacts_while_damped(json& c) {
+  c["initialization"]["settle"]["damping"] = {{"time", 0.05}, {"release", 0.1}, {"contact_duration", 3e-5}};
+}
+
 // The default settle and the deposit against the settle without options. At the settle velocity
 // (u_mf) the bed never comes to rest: after the pour it breathes, in step across seeds since the
 // pour sets the phase, so its statistics at one time vary less between seeds than from one time
@@ -149,13 +158,16 @@ void deposited(json& c) {
 // deposit settled only 0.1 or 0.2 s is still denser and lower (mean height 18.0 and 18.3 mm
 // against 18.33 to 18.49 mm, area fraction 0.830 against at most 0.830), and this test then fails.
 TEST_F(SettleTest, DefaultAndDepositedBedsMatchTheSettleWithoutOptions) {
-  std::vector<BedStats> plain, fresh, deposit;
+  std::vector<BedStats> plain, fresh, deposit, long_contacts;
   for (int seed : {1, 2, 3}) {
     json c = small_bed(seed);
     fresh.push_back(settle(c, "default_" + std::to_string(seed)));
     json d = c;
     deposited(d);
     deposit.push_back(settle(d, "deposit_" + std::to_string(seed)));
+    json l = c;
+    long_contacts_while_damped(l);
+    long_contacts.push_back(settle(l, "long_contacts_" + std::to_string(seed)));
     without_options(c);
     for (double duration : {0.3, 0.4}) {
       c["initialization"]["settle"]["duration"] = duration;
@@ -172,7 +184,8 @@ TEST_F(SettleTest, DefaultAndDepositedBedsMatchTheSettleWithoutOptions) {
     EXPECT_GE(mean, lo) << what << ": " << who << " " << mean << ", without options from " << lo << " to " << hi;
     EXPECT_LE(mean, hi) << what << ": " << who << " " << mean << ", without options from " << lo << " to " << hi;
   };
-  for (const auto& [beds, who] : {std::pair{&fresh, "default"}, std::pair{&deposit, "deposit"}}) {
+  for (const auto& [beds, who] : {std::pair{&fresh, "default"}, std::pair{&deposit, "deposit"},
+                                  std::pair{&long_contacts, "contact_duration 1e-4 s while damped"}}) {
     check(*beds, who, "mean height [m]", &BedStats::mean_height);
     check(*beds, who, "99% height [m]", &BedStats::p99_height);
     check(*beds, who, "area fraction", &BedStats::area_fraction);

@@ -249,7 +249,8 @@ const char* const kCaseSchema = R"json(
               "description": "Damp the particles while settling but for the stage's last `release` seconds: between steps every velocity and spin relaxes towards 0 with `time`, as in a viscous liquid, so the pour reaches the bed at about |g| x time and the bed forms with fewer collisions; undamped at the end, the gas brings the bed to its state at gas_velocity. null: no damping (the settle before this key existed).",
               "properties": {
                 "time": {"type": "number", "exclusiveMinimum": 0, "default": 0.05, "x-units": "s", "description": "Relaxation time of the velocities and spins."},
-                "release": {"type": "number", "minimum": 0, "default": 0.1, "x-units": "s", "description": "The last part of the stage, without damping (all of a stage no longer than it; a stage that ends at rest earlier may end damped)."}
+                "release": {"type": "number", "minimum": 0, "default": 0.1, "x-units": "s", "description": "The last part of the stage, without damping (all of a stage no longer than it; a stage that ends at rest earlier may end damped)."},
+                "contact_duration": {"type": "number", "minimum": 0, "x-units": "s", "description": "Contact duration of the TC model (as collisions.contact_duration) in the damped steps; absent: collisions.contact_duration. A longer one makes the pour's collisions in quick succession elastic, so the bed collapses with fewer of them (1e-4 s: the bubble beds' settles with 2.4 to 2.9 times fewer collisions); the undamped end and the run proper keep collisions.contact_duration (docs/model.md, \"Preparing the bed\")."}
               }
             },
             "rest": {

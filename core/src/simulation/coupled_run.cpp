@@ -327,6 +327,7 @@ class CoupledRun final : public detail::RunSystem {
   uint64_t collisions() const override { return collisions_of(system_); }
   void step(double t_end) override {
     const double dt = t_end - system_.time();
+    if (settling_) set_settling_contact_duration(t_end, dt);
     system_.step(dt);
     if (!settling_) return;
     damp_settling(dt);
@@ -366,6 +367,7 @@ class CoupledRun final : public detail::RunSystem {
     write_placement_csv(system_.particles(), out_dir / "settled.csv");
     settle_summary_["file"] = "settled.csv";
     system_.set_inlet(gas::Inlet::from_json(resolved_["gas"]["inlet"]));
+    system_.set_contact_duration(case_contact_duration());
     system_.restart_clock();
     settling_ = false;
   }
@@ -420,12 +422,16 @@ class CoupledRun final : public detail::RunSystem {
   // liquid: the pour reaches the bed at about |g| x time, so the bed forms with fewer collisions,
   // and the undamped end lets the gas bring it to its state at the settle velocity (docs/model.md
   // "Preparing the bed"). The engine's contract lets the caller change velocities between steps.
-  void damp_settling(double dt) {
+  // Whether the step that ends at t_end is one of the damped steps: the step that ends at duration
+  // - release (within round-off of k dt) is the last one damped.
+  bool damped_step(double t_end, double dt) const {
     const json& damping = settle().value("damping", json());
-    if (!damping.is_object()) return;
-    // The step that ends at duration - release (within round-off of k dt) is the last one damped.
-    const double until = settle_duration() - damping.value("release", 0.0);
-    if (system_.time() > until + 1e-9 * dt) return;
+    if (!damping.is_object()) return false;
+    return t_end <= settle_duration() - damping.value("release", 0.0) + 1e-9 * dt;
+  }
+  void damp_settling(double dt) {
+    if (!damped_step(system_.time(), dt)) return;
+    const json& damping = settle()["damping"];
     const double factor = std::exp(-dt / damping["time"].get<double>());
     Particles& p = system_.particles();
     for (auto& v : p.v)
@@ -433,8 +439,20 @@ class CoupledRun final : public detail::RunSystem {
     for (auto& w : p.w)
       for (double& x : w) x *= factor;
   }
+  // initialization.settle.damping.contact_duration: the TC model's contact duration in the damped
+  // steps (a longer one lets fewer collisions of the pour dissipate in quick succession: the pour
+  // collapses with a third of the collisions); the undamped end and the run proper have the case's.
+  void set_settling_contact_duration(double t_end, double dt) {
+    const json& damping = settle().value("damping", json());
+    if (!damping.is_object() || !damping.contains("contact_duration")) return;
+    system_.set_contact_duration(damped_step(t_end, dt) ? damping["contact_duration"].get<double>()
+                                                        : case_contact_duration());
+  }
+  double case_contact_duration() const { return case_contact_duration_; }
   const json& resolved_;
   CoupledSystem system_;
+  // collisions.contact_duration, as the engine was made with it (the settle may change the engine's).
+  const double case_contact_duration_ = system_.engine().settings().contact_duration;
   bool settling_;
   RestCriterion rest_;
   detail::Clock::time_point settle_started_ = detail::Clock::now();

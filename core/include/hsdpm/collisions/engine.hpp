@@ -106,6 +106,9 @@ class CollisionEngine {
   // RunError when its sizes do not fit the particles.
   void restore(const EngineState& state);
   const EngineSettings& settings() const { return settings_; }
+  // The TC model's contact duration from the next step on (the settling stage's damped part has
+  // its own: initialization.settle.damping.contact_duration).
+  void set_contact_duration(double t_c) { settings_.contact_duration = t_c; }
 
   // Throws RunError naming the first violation: a pair overlapping by more than 1e-9 of the sum of
   // radii, a particle outside the box, a non-finite state. With check_invariants, advance() also

@@ -74,6 +74,8 @@ class CoupledSystem {
 
   // Replaces the inflow (the settling stage blows at a uniform velocity); resets the gas stats.
   void set_inlet(gas::Inlet inlet);
+  // The collision engine's TC contact duration from the next step on [s].
+  void set_contact_duration(double t_c) { engine_->set_contact_duration(t_c); }
   // Restarts the clock at t = 0 (after settling): time, step count, times, the engine's counters
   // and the coupling's counters start afresh; particles and gas keep their state.
   void restart_clock();
