@@ -417,11 +417,6 @@ class CoupledRun final : public detail::RunSystem {
 
  private:
   const json& settle() const { return resolved_["initialization"]["settle"]; }
-  // initialization.settle.damping: between the steps of the settling stage, but for its last
-  // `release` seconds, every velocity and spin relaxes towards 0 with `time`, as in a viscous
-  // liquid: the pour reaches the bed at about |g| x time, so the bed forms with fewer collisions,
-  // and the undamped end lets the gas bring it to its state at the settle velocity (docs/model.md
-  // "Preparing the bed"). The engine's contract lets the caller change velocities between steps.
   // Whether the step that ends at t_end is one of the damped steps: the step that ends at duration
   // - release (within round-off of k dt) is the last one damped.
   bool damped_step(double t_end, double dt) const {
@@ -429,6 +424,11 @@ class CoupledRun final : public detail::RunSystem {
     if (!damping.is_object()) return false;
     return t_end <= settle_duration() - damping.value("release", 0.0) + 1e-9 * dt;
   }
+  // initialization.settle.damping: between the steps of the settling stage, but for its last
+  // `release` seconds, every velocity and spin relaxes towards 0 with `time`, as in a viscous
+  // liquid: the pour reaches the bed at about |g| x time, so the bed forms with fewer collisions,
+  // and the undamped end lets the gas bring it to its state at the settle velocity (docs/model.md
+  // "Preparing the bed"). The engine's contract lets the caller change velocities between steps.
   void damp_settling(double dt) {
     if (!damped_step(system_.time(), dt)) return;
     const json& damping = settle()["damping"];
@@ -440,8 +440,8 @@ class CoupledRun final : public detail::RunSystem {
       for (double& x : w) x *= factor;
   }
   // initialization.settle.damping.contact_duration: the TC model's contact duration in the damped
-  // steps (a longer one lets fewer collisions of the pour dissipate in quick succession: the pour
-  // collapses with a third of the collisions); the undamped end and the run proper have the case's.
+  // steps (a longer one makes more of the pour's collisions in quick succession elastic: the pour
+  // collapses with fewer collisions); the undamped end and the run proper have the case's.
   void set_settling_contact_duration(double t_end, double dt) {
     const json& damping = settle().value("damping", json());
     if (!damping.is_object() || !damping.contains("contact_duration")) return;
