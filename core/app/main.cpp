@@ -217,6 +217,9 @@ std::string continue_text(const json& summary, const std::string& where) {
 }  // namespace
 
 int hsdpm::app::cmd_run(const RunArgs& opt) {
+  // A signal while the case loads (plugins hashed, the case resolved and written) only sets the
+  // flag, as it does in the run: the run then stops before its first step with its summary.
+  const hsdpm::control::InterruptGuard interrupts;
   hsdpm::plugin::Registry registry;
   std::vector<std::string> overrides = opt.overrides;
   if (opt.end_time) {

@@ -21,6 +21,7 @@
 
 #include "commands.hpp"
 #include "study_mpi.hpp"
+#include "hsdpm/control/interrupt.hpp"
 #include "hsdpm/error.hpp"
 #include "hsdpm/io/atomic_file.hpp"
 #include "hsdpm/plugin/registry.hpp"
@@ -133,6 +134,9 @@ class BedLock {
 };
 
 int run_one(const study::Study& s, const fs::path& out, const std::string& which) {
+  // From the start: the study passes a signal on to a run that may still be writing its case, and
+  // a run ended by it then would leave no summary.
+  const control::InterruptGuard interrupts;
   plugin::Registry registry;
   const study::StudyRun& run = study::find_run(s, which);
   const config::LoadedCase loaded = study::resolve_run(s, run, registry);

@@ -17,9 +17,15 @@ volatile std::sig_atomic_t g_signal = 0;
 
 extern "C" void on_signal(int signal_number) { g_signal = signal_number; }
 
+// Guards alive (made and destroyed on the main thread): only the outermost installs the handler
+// and clears the flag, so that a signal that came while an outer guard covered a run's set-up
+// is still seen by the run's own guard.
+int g_depth = 0;
+
 }  // namespace
 
 InterruptGuard::InterruptGuard() {
+  if (g_depth++ > 0) return;
   g_signal = 0;
   struct sigaction action {};
   action.sa_handler = on_signal;
@@ -31,6 +37,7 @@ InterruptGuard::InterruptGuard() {
 }
 
 InterruptGuard::~InterruptGuard() {
+  if (--g_depth > 0) return;
   sigaction(SIGINT, &old_int_, nullptr);
   sigaction(SIGTERM, &old_term_, nullptr);
 }

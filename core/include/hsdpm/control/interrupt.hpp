@@ -8,7 +8,8 @@
 // that a resumed run takes the steps an uninterrupted one takes. The handler is installed with
 // SA_RESETHAND, so a second signal ends the process the ordinary way (for a user who does not want
 // to wait, e.g. while a plugin call hangs). The previous handlers come back when the guard is
-// destroyed.
+// destroyed. Guards nest: an inner one (the run driver's, inside `hsdpm run`'s own that covers
+// loading the case) neither clears the flag nor replaces the handler.
 #pragma once
 
 #include <chrono>
