@@ -34,8 +34,10 @@ hsdpm_add_gtest(hsdpm_unit_gas SOURCES test_gas_grid.cpp test_gas_boundary.cpp t
 
 # The collision engine's calendar of a step's events (a private header of the engine).
 hsdpm_add_gtest(hsdpm_unit_event_calendar SOURCES test_event_calendar.cpp LABELS unit)
-hsdpm_add_gtest(hsdpm_unit_interrupt SOURCES test_interrupt.cpp LABELS unit)
 target_include_directories(hsdpm_unit_event_calendar PRIVATE "${PROJECT_SOURCE_DIR}/core/src")
+
+# The signal guard: a first SIGINT or SIGTERM only sets the flag, and guards nest.
+hsdpm_add_gtest(hsdpm_unit_interrupt SOURCES test_interrupt.cpp LABELS unit)
 
 # The void fraction of the gas cells from particle positions (exact disc-cell overlaps, issue 5).
 hsdpm_add_gtest(hsdpm_unit_void_fraction SOURCES test_void_fraction.cpp LABELS unit)
